@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.22)
+project(apiary VERSION 0.1.0 LANGUAGES CXX)
+
+# Apiary: UAV formation reconfiguration planning (Yang et al., Drones 2023).
+# Layers: common/ (numerical core, Eigen + std only) -> common/config (YAML)
+#         -> planner/ (the offline `apiary` tool).
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(APIARY_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp 0.7 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(apiary_warnings INTERFACE)
+target_compile_options(apiary_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+
+add_subdirectory(common)
+add_subdirectory(planner)
+
+if(APIARY_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,154 @@
+#include "yaml_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace apiary::detail {
+namespace {
+
+std::string Show(const YAML::Node& n) {
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a mapping";
+  return "null";
+}
+
+}  // namespace
+
+int SourceMap::LineOf(const std::string& field) const {
+  // The field itself, or the nearest enclosing field that was read.
+  std::string f = field;
+  for (;;) {
+    auto it = lines.find(f);
+    if (it != lines.end()) return it->second;
+    const auto cut = f.find_last_of(".[");
+    if (cut == std::string::npos || cut == 0) return 0;
+    f = f.substr(0, cut);
+  }
+}
+
+void SourceMap::Fail(int line, const std::string& message) const {
+  throw ConfigError(file + (line > 0 ? ":" + std::to_string(line) : "") + ": " + message);
+}
+
+YAML::Node ParseYaml(const std::string& text, const SourceMap& source) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsMap()) source.Fail(1, "the document must be a mapping of keys to values");
+    return root;
+  } catch (const YAML::Exception& e) {
+    source.Fail(e.mark.line >= 0 ? e.mark.line + 1 : 0, "not valid YAML: " + e.msg);
+  }
+}
+
+YamlReader::YamlReader(YAML::Node node, std::string path, SourceMap* source)
+    : node_(std::move(node)), path_(std::move(path)), source_(source) {
+  source_->lines.emplace(path_, line());
+}
+
+int YamlReader::line() const { return node_.Mark().line >= 0 ? node_.Mark().line + 1 : 0; }
+
+void YamlReader::Fail(const std::string& key, const std::string& message) const {
+  const std::string field = Field(key);
+  source_->Fail(source_->LineOf(field), field + " " + message);
+}
+
+bool YamlReader::Has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+YAML::Node YamlReader::Get(const std::string& key) {
+  used_.push_back(key);
+  YAML::Node n = node_[key];
+  if (!n) {
+    source_->Fail(line(), Field(key) + " is missing: it is required" +
+                              (path_.empty() ? "" : " in " + path_));
+  }
+  source_->lines[Field(key)] = n.Mark().line + 1;
+  return n;
+}
+
+double YamlReader::ToReal(const YAML::Node& n, const std::string& field) const {
+  double v = 0;
+  if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) {
+    source_->Fail(n.Mark().line + 1, field + " = " + Show(n) + ": must be a number");
+  }
+  if (!std::isfinite(v)) source_->Fail(n.Mark().line + 1, field + " = " + Show(n) + ": must be finite");
+  return v;
+}
+
+double YamlReader::Real(const std::string& key) { return ToReal(Get(key), Field(key)); }
+
+long long YamlReader::Int(const std::string& key) {
+  YAML::Node n = Get(key);
+  long long v = 0;
+  if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v)) {
+    source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be an integer");
+  }
+  return v;
+}
+
+bool YamlReader::Bool(const std::string& key) {
+  YAML::Node n = Get(key);
+  bool v = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
+    source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be true or false");
+  }
+  return v;
+}
+
+std::string YamlReader::Str(const std::string& key) {
+  YAML::Node n = Get(key);
+  if (!n.IsScalar()) source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a string");
+  return n.Scalar();
+}
+
+std::optional<std::string> YamlReader::OptionalStr(const std::string& key) {
+  if (!Has(key)) {
+    used_.push_back(key);
+    return std::nullopt;
+  }
+  return Str(key);
+}
+
+std::vector<double> YamlReader::Reals(const std::string& key, std::size_t count) {
+  YAML::Node n = Get(key);
+  if (!n.IsSequence() || n.size() != count) {
+    source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a list of " +
+                                         std::to_string(count) + " numbers");
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    out.push_back(ToReal(n[i], Field(key) + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+YamlReader YamlReader::Map(const std::string& key) {
+  YAML::Node n = Get(key);
+  if (!n.IsMap()) source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a mapping");
+  return YamlReader(n, Field(key), source_);
+}
+
+std::vector<YamlReader> YamlReader::SeqOfMaps(const std::string& key) {
+  YAML::Node n = Get(key);
+  if (!n.IsSequence()) source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a list");
+  std::vector<YamlReader> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string f = Field(key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsMap()) source_->Fail(n[i].Mark().line + 1, f + " = " + Show(n[i]) + ": must be a mapping");
+    out.emplace_back(n[i], f, source_);
+  }
+  return out;
+}
+
+void YamlReader::Finish() const {
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (std::find(used_.begin(), used_.end(), key) == used_.end()) {
+      source_->Fail(it->first.Mark().line + 1,
+                    Field(key) + " is not a known key" + (path_.empty() ? "" : " of " + path_) +
+                        " (see docs/configuration.md)");
+    }
+  }
+}
+
+}  // namespace apiary::detail

@@ -1,0 +1,59 @@
+// A strict reader over one YAML mapping: typed access by key, the line of every value,
+// and an error for any key that was never read.
+#pragma once
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "apiary/config.hpp"
+
+namespace apiary::detail {
+
+// Where the values were read from: file name and a field-path -> line map, so that a
+// rule checked later (Scenario::Validate) can still point at its line.
+struct SourceMap {
+  std::string file;
+  std::map<std::string, int> lines;
+  int LineOf(const std::string& field) const;
+  [[noreturn]] void Fail(int line, const std::string& message) const;
+};
+
+class YamlReader {
+ public:
+  YamlReader(YAML::Node node, std::string path, SourceMap* source);
+
+  bool Has(const std::string& key) const;
+  double Real(const std::string& key);
+  long long Int(const std::string& key);
+  bool Bool(const std::string& key);
+  std::string Str(const std::string& key);
+  std::optional<std::string> OptionalStr(const std::string& key);
+  std::vector<double> Reals(const std::string& key, std::size_t n);
+  YamlReader Map(const std::string& key);
+  std::vector<YamlReader> SeqOfMaps(const std::string& key);
+  // Throws for any key of this mapping that was not read.
+  void Finish() const;
+
+  const std::string& path() const { return path_; }
+  std::string Field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  int line() const;
+  [[noreturn]] void Fail(const std::string& key, const std::string& message) const;
+
+ private:
+  YAML::Node Get(const std::string& key);
+  double ToReal(const YAML::Node& n, const std::string& field) const;
+
+  YAML::Node node_;
+  std::string path_;
+  SourceMap* source_;
+  std::vector<std::string> used_;
+};
+
+YAML::Node ParseYaml(const std::string& text, const SourceMap& source);
+
+}  // namespace apiary::detail

@@ -1,0 +1,84 @@
+// A formation reconfiguration scenario: airframe, bounds, constraints, the start and
+// target of every UAV, the CPTD discretisation and the objective's weights.
+//
+// Plain data in SI units (m, s, rad, N). Validate() checks every field and the physical
+// consistency of the whole (UAVs starting inside d_safe, a centre UAV that exists, ...).
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "apiary/model.hpp"
+
+namespace apiary {
+
+// A rule broken by a configuration value. `field` is the dotted path of the value
+// ("uavs[2].speed_mps"), so a loader can point at its line in the file.
+class ValidationError : public std::invalid_argument {
+ public:
+  ValidationError(std::string field, const std::string& message)
+      : std::invalid_argument(field + ": " + message), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+struct UavSpec {
+  int id = 0;                              // user-facing id (>= 1), unique
+  UavState initial;                        // state at t = 0
+  std::array<double, 3> target_offset_m{}; // target position relative to the centre UAV
+};
+
+// Control parameterisation and time discretisation (Eqs. 18-21).
+struct CptdSettings {
+  int segments = 5;        // n_p: piecewise-constant segments per UAV
+  double dt_min_s = 1.0;   // bounds of the segment length dt_p
+  double dt_max_s = 100.0;
+  int substeps = 20;       // fixed RK4 steps per segment
+};
+
+// Where the model stops being trusted: it divides by v and cos(gamma).
+struct ModelLimits {
+  double v_min_mps = 1.0;      // a rollout with v <= v_min has left the model
+  double gamma_max_rad = 1.5;  // ... and so has one with |gamma| >= gamma_max
+};
+
+// How a rollout that leaves the model is scored (see docs/objective.md).
+enum class NonphysicalMode {
+  kFlat,    // J = penalty
+  kGraded,  // J = penalty * (2 - time_in_model / T): longer inside the model costs less
+};
+
+struct ObjectiveSettings {
+  double sigma1 = 1e7;          // weight of J1 (collision)
+  double sigma2 = 1e7;          // weight of J2 (communication)
+  double sigma3 = 1e5;          // weight of J3 (terminal formation)
+  double length_unit_m = 1000;  // J1, J2 in (unit * s), J3 in unit^2; the paper's km
+  ModelLimits limits;
+  NonphysicalMode nonphysical_mode = NonphysicalMode::kFlat;
+  double nonphysical_penalty = 1e15;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  Airframe airframe;
+  ControlBounds bounds;
+  double d_safe_m = 5000;
+  double d_comm_m = 45000;
+  int centre_index = 0;  // index into uavs of the formation's centre UAV m
+  std::vector<UavSpec> uavs;
+  CptdSettings cptd;
+  ObjectiveSettings objective;
+
+  int num_uavs() const { return static_cast<int>(uavs.size()); }
+  // Decision-vector dimension 3 * N * n_p + 1.
+  int dimension() const { return 3 * num_uavs() * cptd.segments + 1; }
+  // Throws ValidationError naming the first broken rule.
+  void Validate() const;
+};
+
+}  // namespace apiary

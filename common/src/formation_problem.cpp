@@ -1,0 +1,259 @@
+#include "apiary/formation_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace apiary {
+namespace {
+
+// Per-UAV, per-segment constants of the dynamics: the control is constant on a segment,
+// so its trigonometry is computed once there, not at every RK4 stage.
+struct SegmentControl {
+  double thrust_over_w;  // F / W
+  double n_cos_phi;      // n cos(phi)
+  double n_sin_phi;      // n sin(phi)
+};
+
+struct Derivs {
+  double x, y, z, v, gamma, chi;
+};
+
+inline Derivs Deriv(const UavState& s, const SegmentControl& u, double g, double drag_over_w) {
+  const double cg = std::cos(s.gamma), sg = std::sin(s.gamma);
+  const double cc = std::cos(s.chi), sc = std::sin(s.chi);
+  const double inv_v = 1.0 / s.v;
+  return {s.v * cg * cc,
+          s.v * cg * sc,
+          s.v * sg,
+          g * (u.thrust_over_w - drag_over_w * s.v * s.v - sg),
+          g * inv_v * (u.n_cos_phi - cg),
+          g * u.n_sin_phi * inv_v / cg};
+}
+
+inline UavState Step(const UavState& s, const Derivs& d, double h) {
+  return {s.x + h * d.x, s.y + h * d.y, s.z + h * d.z,
+          s.v + h * d.v, s.gamma + h * d.gamma, s.chi + h * d.chi};
+}
+
+inline UavState Rk4(const UavState& s, const SegmentControl& u, double g, double kd, double h) {
+  const Derivs k1 = Deriv(s, u, g, kd);
+  const Derivs k2 = Deriv(Step(s, k1, 0.5 * h), u, g, kd);
+  const Derivs k3 = Deriv(Step(s, k2, 0.5 * h), u, g, kd);
+  const Derivs k4 = Deriv(Step(s, k3, h), u, g, kd);
+  const double w = h / 6.0;
+  return {s.x + w * (k1.x + 2 * (k2.x + k3.x) + k4.x),
+          s.y + w * (k1.y + 2 * (k2.y + k3.y) + k4.y),
+          s.z + w * (k1.z + 2 * (k2.z + k3.z) + k4.z),
+          s.v + w * (k1.v + 2 * (k2.v + k3.v) + k4.v),
+          s.gamma + w * (k1.gamma + 2 * (k2.gamma + k3.gamma) + k4.gamma),
+          s.chi + w * (k1.chi + 2 * (k2.chi + k3.chi) + k4.chi)};
+}
+
+// Nothing recorded: the optimiser's path.
+struct NoRecorder {
+  void Sample(double, const std::vector<UavState>&) {}
+  void Pair(double) {}
+};
+
+struct FullRecorder {
+  Trajectory* traj;
+  void Sample(double t, const std::vector<UavState>& s) {
+    traj->time_s.push_back(t);
+    for (std::size_t i = 0; i < s.size(); ++i) traj->states[i].push_back(s[i]);
+  }
+  void Pair(double d) {
+    traj->min_pair_distance_m = std::min(traj->min_pair_distance_m, d);
+    traj->max_pair_distance_m = std::max(traj->max_pair_distance_m, d);
+  }
+};
+
+// The one rollout behind Evaluate and Simulate.
+template <class Recorder>
+Objective Rollout(const Scenario& sc, const double* x, int substeps, Recorder& rec) {
+  const int N = sc.num_uavs();
+  const int np = sc.cptd.segments;
+  const double g = sc.airframe.gravity_mps2;
+  const double kd = sc.airframe.drag_factor() / sc.airframe.weight_n;
+  const double inv_w = 1.0 / sc.airframe.weight_n;
+  const ObjectiveSettings& os = sc.objective;
+  const double dt_p = x[3 * N * np];
+  const double T = np * dt_p;
+  const double h = dt_p / substeps;
+  const double ds = sc.d_safe_m, dc = sc.d_comm_m;
+  const double ds2 = ds * ds, dc2 = dc * dc;
+
+  std::vector<UavState> s(N);
+  for (int i = 0; i < N; ++i) s[i] = sc.uavs[i].initial;
+
+  // Sum over pairs of max(0, d_safe - d) and max(0, d - d_comm) at one grid time. The
+  // square root is taken only for a pair outside [d_safe, d_comm] (or when recording).
+  auto pair_terms = [&](double& collision, double& comm) {
+    collision = 0;
+    comm = 0;
+    for (int i = 0; i < N; ++i) {
+      for (int j = i + 1; j < N; ++j) {
+        const double dx = s[i].x - s[j].x, dy = s[i].y - s[j].y, dz = s[i].z - s[j].z;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if constexpr (!std::is_same_v<Recorder, NoRecorder>) rec.Pair(std::sqrt(d2));
+        if (d2 < ds2) collision += ds - std::sqrt(d2);
+        else if (d2 > dc2) comm += std::sqrt(d2) - dc;
+      }
+    }
+  };
+
+  double c0, m0;
+  pair_terms(c0, m0);
+  rec.Sample(0.0, s);
+  // Trapezoid rule: half weight at both ends, full weight inside.
+  double sum_collision = 0.5 * c0, sum_comm = 0.5 * m0;
+  double last_collision = c0, last_comm = m0;
+  bool in_model = true;
+  int steps_done = 0;
+  std::vector<SegmentControl> seg(N);
+
+  for (int p = 0; p < np && in_model; ++p) {
+    for (int i = 0; i < N; ++i) {
+      const double* u = x + (i * np + p) * 3;
+      seg[i] = {u[0] * inv_w, u[1] * std::cos(u[2]), u[1] * std::sin(u[2])};
+    }
+    for (int k = 0; k < substeps; ++k) {
+      for (int i = 0; i < N; ++i) {
+        s[i] = Rk4(s[i], seg[i], g, kd, h);
+        // Written so that NaN also counts as leaving the model.
+        if (!(s[i].v > os.limits.v_min_mps && std::abs(s[i].gamma) < os.limits.gamma_max_rad)) {
+          in_model = false;
+        }
+      }
+      if (!in_model) break;
+      ++steps_done;
+      pair_terms(last_collision, last_comm);
+      sum_collision += last_collision;
+      sum_comm += last_comm;
+      rec.Sample(steps_done * h, s);
+    }
+  }
+  // The last grid point got full weight in the loop; it needs half.
+  sum_collision -= 0.5 * last_collision;
+  sum_comm -= 0.5 * last_comm;
+  if (steps_done == 0) sum_collision = sum_comm = 0;
+
+  Objective o;
+  o.T = T;
+  o.time_in_model_s = steps_done * h;
+  o.in_model = in_model;
+  const double L = os.length_unit_m;
+  o.J1 = sum_collision * h / L;
+  o.J2 = sum_comm * h / L;
+  const UavState& m = s[sc.centre_index];
+  double j3 = 0, worst = 0;
+  for (int i = 0; i < N; ++i) {
+    const auto& r = sc.uavs[i].target_offset_m;
+    const double ex = s[i].x - m.x - r[0], ey = s[i].y - m.y - r[1], ez = s[i].z - m.z - r[2];
+    const double e2 = ex * ex + ey * ey + ez * ez;
+    j3 += e2;
+    worst = std::max(worst, e2);
+  }
+  o.J3 = j3 / (L * L);
+  o.formation_error_m = std::sqrt(worst);
+  if (in_model) {
+    o.J = os.sigma1 * o.J1 + os.sigma2 * o.J2 + os.sigma3 * o.J3 + T;
+  } else {
+    // The parts above describe the rollout up to where it left the model; they are
+    // reported for diagnosis but J ignores them (docs/objective.md).
+    if (!std::isfinite(o.J3) || !std::isfinite(o.formation_error_m)) {
+      o.J3 = std::numeric_limits<double>::max();
+      o.formation_error_m = std::numeric_limits<double>::max();
+    }
+    const double P = os.nonphysical_penalty;
+    o.J = os.nonphysical_mode == NonphysicalMode::kFlat ? P : P * (2.0 - o.time_in_model_s / T);
+  }
+  return o;
+}
+
+}  // namespace
+
+double ControlPlan::duration_s() const {
+  return controls.empty() ? 0.0 : dt_p_s * static_cast<double>(controls.front().size());
+}
+
+FormationProblem::FormationProblem(Scenario scenario) : scenario_(std::move(scenario)) {
+  scenario_.Validate();
+  const int D = scenario_.dimension();
+  lower_.resize(D);
+  upper_.resize(D);
+  const ControlBounds& b = scenario_.bounds;
+  for (int i = 0; i < scenario_.num_uavs(); ++i) {
+    for (int p = 0; p < scenario_.cptd.segments; ++p) {
+      lower_[index(i, p, 0)] = b.lower.thrust_n;
+      upper_[index(i, p, 0)] = b.upper.thrust_n;
+      lower_[index(i, p, 1)] = b.lower.load_factor;
+      upper_[index(i, p, 1)] = b.upper.load_factor;
+      lower_[index(i, p, 2)] = b.lower.roll_rad;
+      upper_[index(i, p, 2)] = b.upper.roll_rad;
+    }
+  }
+  lower_[D - 1] = scenario_.cptd.dt_min_s;
+  upper_[D - 1] = scenario_.cptd.dt_max_s;
+}
+
+Objective FormationProblem::Evaluate(const double* x) const {
+  NoRecorder rec;
+  return Rollout(scenario_, x, scenario_.cptd.substeps, rec);
+}
+
+Trajectory FormationProblem::Simulate(const Eigen::VectorXd& x, int substeps) const {
+  if (x.size() != dimension()) {
+    throw std::invalid_argument("decision vector has " + std::to_string(x.size()) +
+                                " values: must have " + std::to_string(dimension()));
+  }
+  Trajectory traj;
+  traj.states.resize(scenario_.num_uavs());
+  traj.min_pair_distance_m = std::numeric_limits<double>::infinity();
+  traj.max_pair_distance_m = 0;
+  FullRecorder rec{&traj};
+  traj.objective = Rollout(scenario_, x.data(), substeps > 0 ? substeps : scenario_.cptd.substeps, rec);
+  return traj;
+}
+
+ControlPlan FormationProblem::Decode(const Eigen::VectorXd& x) const {
+  if (x.size() != dimension()) {
+    throw std::invalid_argument("decision vector has " + std::to_string(x.size()) +
+                                " values: must have " + std::to_string(dimension()));
+  }
+  ControlPlan plan;
+  plan.dt_p_s = x[dt_index()];
+  plan.controls.assign(scenario_.num_uavs(), std::vector<Control>(scenario_.cptd.segments));
+  for (int i = 0; i < scenario_.num_uavs(); ++i) {
+    for (int p = 0; p < scenario_.cptd.segments; ++p) {
+      plan.controls[i][p] = {x[index(i, p, 0)], x[index(i, p, 1)], x[index(i, p, 2)]};
+    }
+  }
+  return plan;
+}
+
+Eigen::VectorXd FormationProblem::Encode(const ControlPlan& plan) const {
+  if (static_cast<int>(plan.controls.size()) != scenario_.num_uavs()) {
+    throw std::invalid_argument("plan has " + std::to_string(plan.controls.size()) +
+                                " UAVs: the scenario has " + std::to_string(scenario_.num_uavs()));
+  }
+  Eigen::VectorXd x(dimension());
+  for (int i = 0; i < scenario_.num_uavs(); ++i) {
+    if (static_cast<int>(plan.controls[i].size()) != scenario_.cptd.segments) {
+      throw std::invalid_argument("plan for UAV index " + std::to_string(i) + " has " +
+                                  std::to_string(plan.controls[i].size()) +
+                                  " segments: the scenario has " +
+                                  std::to_string(scenario_.cptd.segments));
+    }
+    for (int p = 0; p < scenario_.cptd.segments; ++p) {
+      const Control& c = plan.controls[i][p];
+      x[index(i, p, 0)] = c.thrust_n;
+      x[index(i, p, 1)] = c.load_factor;
+      x[index(i, p, 2)] = c.roll_rad;
+    }
+  }
+  x[dt_index()] = plan.dt_p_s;
+  return x;
+}
+
+}  // namespace apiary

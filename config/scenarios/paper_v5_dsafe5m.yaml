@@ -1,0 +1,67 @@
+# Figure 8: the paper's V5 with the safety distance cut from 5 km to 5 m.
+# Units are in the key names (m, s, deg, N); angles are converted to rad on load.
+name: paper_v5_dsafe5m
+description: "The paper's V5 with d_safe = 5 m (Figure 8)."
+airframe:                 # Section 4 of the paper
+  gravity_mps2: 9.81
+  air_density_kgpm3: 1.29
+  wing_area_m2: 21.5
+  drag_coefficient: 0.08
+  weight_n: 5000
+control_bounds:           # Table 5, per segment
+  thrust_n: [1, 200000]
+  load_factor: [-10, 20]
+  roll_deg: [-90, 90]
+constraints:
+  d_safe_m: 5
+  d_comm_m: 45000          # Section 4: 45 km
+centre_uav: 3             # the formation's centre UAV m (J3 is relative to it)
+# Initial positions: Table 3 (km, relative to UAV3, which starts at the origin).
+# Target offsets: Table 3's terminal positions relative to UAV3.
+# Our choice (the paper says 'arbitrary'): every UAV starts at 200 m/s, level, heading +y.
+uavs:
+  - id: 1
+    position_m: [-17000, -40000, -4000]
+    speed_mps: 200
+    flight_path_deg: 0
+    heading_deg: 90
+    target_offset_m: [-20000, 20000, 0]
+  - id: 2
+    position_m: [-15000, -20000, -2000]
+    speed_mps: 200
+    flight_path_deg: 0
+    heading_deg: 90
+    target_offset_m: [-10000, 10000, 0]
+  - id: 3
+    position_m: [0, 0, 0]
+    speed_mps: 200
+    flight_path_deg: 0
+    heading_deg: 90
+    target_offset_m: [0, 0, 0]
+  - id: 4
+    position_m: [15000, -20000, 2000]
+    speed_mps: 200
+    flight_path_deg: 0
+    heading_deg: 90
+    target_offset_m: [-10000, -10000, 0]
+  - id: 5
+    position_m: [15000, -40000, 4000]
+    speed_mps: 200
+    flight_path_deg: 0
+    heading_deg: 90
+    target_offset_m: [-20000, -20000, 0]
+cptd:
+  segments: 5             # n_p (Table 4's Dim = 76 = 3*5*5 + 1)
+  dt_p_s: [1, 100]        # our choice: the paper leaves the bounds of dt_p open
+  substeps: 20            # our choice: RK4 steps per segment
+objective:
+  sigma1: 1.0e7           # Section 4
+  sigma2: 1.0e7
+  sigma3: 1.0e5
+  length_unit_m: 1000     # J1, J2 in km*s and J3 in km^2 (our reading: Table 3 is in km)
+  model_limits:           # our choice: where the model (1/v, 1/cos(gamma)) stops being trusted
+    v_min_mps: 1
+    gamma_max_deg: 85.9437  # 1.5 rad
+  nonphysical:
+    mode: flat            # a rollout that leaves the model costs `penalty`
+    penalty: 1.0e15

@@ -1,0 +1,37 @@
+// JSON forms of the core's results: the plan file `apiary plan` writes and
+// `apiary evaluate` reads (format "apiary.plan/1", docs/plan-format.md).
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "apiary/formation_problem.hpp"
+#include "apiary/optimizer.hpp"
+
+namespace apiary::app {
+
+nlohmann::json ObjectiveToJson(const Objective& o);
+nlohmann::json TraceToJson(const std::vector<TracePoint>& trace);
+
+struct PlanMetadata {
+  std::string scenario_file;
+  Budget budget;
+  int threads = 1;
+};
+
+// The whole plan: decision vector, objective, per-UAV controls and trajectory samples,
+// convergence trace, seed and scenario.
+nlohmann::json PlanToJson(const FormationProblem& problem, const RunResult& run,
+                          const PlanMetadata& meta);
+
+// Reads `decision_vector` from a JSON file and checks it against the problem: the
+// length, every value a finite number inside its bound. Throws std::runtime_error with
+// the file, the index, the value and the rule.
+Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& problem);
+Eigen::VectorXd DecisionVectorFromJson(const nlohmann::json& doc, const Problem& problem,
+                                       const std::string& source);
+
+void WriteJsonFile(const std::string& path, const nlohmann::json& doc);
+
+}  // namespace apiary::app

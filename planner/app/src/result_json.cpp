@@ -1,0 +1,157 @@
+#include "apiary/app/result_json.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace apiary::app {
+
+using nlohmann::json;
+
+json ObjectiveToJson(const Objective& o) {
+  return json{{"J", o.J},
+              {"J1", o.J1},
+              {"J2", o.J2},
+              {"J3", o.J3},
+              {"T", o.T},
+              {"in_model", o.in_model},
+              {"time_in_model_s", o.time_in_model_s},
+              {"formation_error_m", o.formation_error_m},
+              {"feasible", o.feasible()}};
+}
+
+json TraceToJson(const std::vector<TracePoint>& trace) {
+  json cycles = json::array(), evals = json::array(), J = json::array(), J1 = json::array(),
+       J2 = json::array(), J3 = json::array(), T = json::array();
+  for (const auto& p : trace) {
+    cycles.push_back(p.cycle);
+    evals.push_back(p.evaluations);
+    J.push_back(p.best.J);
+    J1.push_back(p.best.J1);
+    J2.push_back(p.best.J2);
+    J3.push_back(p.best.J3);
+    T.push_back(p.best.T);
+  }
+  return json{{"cycle", cycles}, {"evaluations", evals}, {"J", J}, {"J1", J1},
+              {"J2", J2},        {"J3", J3},             {"T", T}};
+}
+
+json PlanToJson(const FormationProblem& problem, const RunResult& run, const PlanMetadata& meta) {
+  const Scenario& sc = problem.scenario();
+  const ControlPlan plan = problem.Decode(run.best_x);
+  const Trajectory traj = problem.Simulate(run.best_x);
+
+  json controls = json::array();
+  for (int i = 0; i < sc.num_uavs(); ++i) {
+    json segs = json::array();
+    for (int p = 0; p < sc.cptd.segments; ++p) {
+      const Control& c = plan.controls[i][p];
+      segs.push_back({{"start_s", p * plan.dt_p_s},
+                      {"duration_s", plan.dt_p_s},
+                      {"thrust_n", c.thrust_n},
+                      {"load_factor", c.load_factor},
+                      {"roll_rad", c.roll_rad}});
+    }
+    controls.push_back({{"uav", sc.uavs[i].id}, {"segments", segs}});
+  }
+  json trajectories = json::array();
+  for (int i = 0; i < sc.num_uavs(); ++i) {
+    json x = json::array(), y = json::array(), z = json::array(), v = json::array(),
+         g = json::array(), c = json::array();
+    for (const UavState& s : traj.states[i]) {
+      x.push_back(s.x);
+      y.push_back(s.y);
+      z.push_back(s.z);
+      v.push_back(s.v);
+      g.push_back(s.gamma);
+      c.push_back(s.chi);
+    }
+    trajectories.push_back({{"uav", sc.uavs[i].id},
+                            {"t_s", traj.time_s},
+                            {"x_m", x}, {"y_m", y}, {"z_m", z},
+                            {"v_mps", v}, {"gamma_rad", g}, {"chi_rad", c}});
+  }
+  json uav_ids = json::array();
+  for (const auto& u : sc.uavs) uav_ids.push_back(u.id);
+  std::vector<double> dv(run.best_x.data(), run.best_x.data() + run.best_x.size());
+  return json{
+      {"format", "apiary.plan/1"},
+      {"scenario", sc.name},
+      {"scenario_file", meta.scenario_file},
+      {"uavs", uav_ids},
+      {"centre_uav", sc.uavs[sc.centre_index].id},
+      {"optimizer", run.optimizer},
+      {"seed", run.seed},
+      {"budget",
+       {{"kind", meta.budget.kind == Budget::Kind::kCycles ? "cycles" : "evaluations"},
+        {"amount", meta.budget.amount}}},
+      {"decision_vector", dv},
+      {"objective", ObjectiveToJson(run.best)},
+      {"dt_p_s", plan.dt_p_s},
+      {"controls", controls},
+      {"trajectories", trajectories},
+      {"min_pair_distance_m", traj.min_pair_distance_m},
+      {"max_pair_distance_m", traj.max_pair_distance_m},
+      {"convergence", TraceToJson(run.trace)},
+      {"evaluations", run.evaluations},
+      {"cycles", run.cycles},
+      {"wall_s", run.wall_s},
+      {"threads", meta.threads},
+  };
+}
+
+Eigen::VectorXd DecisionVectorFromJson(const json& doc, const Problem& problem,
+                                       const std::string& source) {
+  auto fail = [&](const std::string& msg) { throw std::runtime_error(source + ": " + msg); };
+  if (!doc.is_object() || !doc.contains("decision_vector")) {
+    fail("decision_vector is missing: the file must be a JSON object holding it");
+  }
+  const json& v = doc.at("decision_vector");
+  if (!v.is_array()) fail("decision_vector must be an array of numbers");
+  const int D = problem.dimension();
+  if (static_cast<int>(v.size()) != D) {
+    fail("decision_vector has " + std::to_string(v.size()) + " values: scenario '" +
+         problem.name() + "' needs " + std::to_string(D) + " (3 * N * n_p + 1)");
+  }
+  Eigen::VectorXd x(D);
+  for (int j = 0; j < D; ++j) {
+    const std::string at = "decision_vector[" + std::to_string(j) + "]";
+    if (!v[j].is_number()) fail(at + " = " + v[j].dump() + ": must be a number");
+    x[j] = v[j].get<double>();
+    if (!std::isfinite(x[j])) fail(at + " = " + v[j].dump() + ": must be finite");
+    if (x[j] < problem.lower()[j] || x[j] > problem.upper()[j]) {
+      fail(at + " = " + v[j].dump() + ": must lie in [" + json(problem.lower()[j]).dump() + ", " +
+           json(problem.upper()[j]).dump() + "]");
+    }
+  }
+  return x;
+}
+
+Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& problem) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the file");
+  json doc;
+  try {
+    doc = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+  }
+  return DecisionVectorFromJson(doc, problem, path);
+}
+
+void WriteJsonFile(const std::string& path, const json& doc) {
+  // Write to a temporary file and rename, so that a failed write never leaves half a file.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path + ": cannot write the file");
+    out << doc.dump(1) << "\n";
+    if (!out) throw std::runtime_error(path + ": write failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error(path + ": cannot rename " + tmp + " into place");
+  }
+}
+
+}  // namespace apiary::app

@@ -1,0 +1,73 @@
+#include <algorithm>
+#include <thread>
+
+#include "commands.hpp"
+
+namespace apiary::cli {
+
+OptimizerPreset PaperPreset() {
+  OptimizerPreset p;
+  p.default_optimizer = "mabc";
+  p.cycles = 600;
+  p.settings.hpsoga.pso = p.settings.pso;
+  p.settings.hpsoga.ga = p.settings.ga;
+  return p;
+}
+
+void FitGaHorizon(OptimizerSettings& s, const Budget& budget) {
+  long long cycles = budget.amount;
+  if (budget.kind == Budget::Kind::kEvaluations) cycles = budget.amount / s.ga.population;
+  s.ga.expected_cycles = static_cast<int>(std::max(1LL, std::min(cycles, 100000000LL)));
+  cycles = budget.kind == Budget::Kind::kEvaluations ? budget.amount / s.hpsoga.pso.particles
+                                                     : budget.amount;
+  s.hpsoga.ga.expected_cycles = static_cast<int>(std::max(1LL, std::min(cycles, 100000000LL)));
+}
+
+void RunOptions::Register(CLI::App& cmd) {
+  std::string names;
+  for (const auto& n : OptimizerNames()) names += (names.empty() ? "" : ", ") + n;
+  cmd.add_option("--optimizer", optimizer, "Optimiser: " + names + " (default: the preset's, mabc)");
+  cmd.add_option("--preset", preset, "Optimiser preset YAML (default: the paper's, built in)")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--seed", seed, "Random seed")->capture_default_str();
+  auto* c = cmd.add_option("--cycles", cycles, "Budget in cycles (default: the preset's, 600)")
+                ->check(CLI::Range(0LL, 100000000LL));
+  auto* e = cmd.add_option("--evals", evaluations, "Budget in evaluations")
+                ->check(CLI::Range(1LL, 100000000000LL));
+  c->excludes(e);
+  cmd.add_option("--threads", threads, "Evaluation threads (0: all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  cmd.add_option("--progress", progress, "Progress bar: auto, always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
+}
+
+OptimizerPreset RunOptions::ResolvePreset() const {
+  return preset.empty() ? PaperPreset() : LoadOptimizerPresetFile(preset);
+}
+
+Budget RunOptions::ResolveBudget(const OptimizerPreset& p) const {
+  if (cycles) return Budget::Cycles(*cycles);
+  if (evaluations) return Budget::Evaluations(*evaluations);
+  if (p.evaluations) return Budget::Evaluations(*p.evaluations);
+  return Budget::Cycles(p.cycles.value_or(600));
+}
+
+std::string RunOptions::ResolveOptimizer(const OptimizerPreset& p) const {
+  const std::string name = optimizer.empty() ? p.default_optimizer : optimizer;
+  const auto& all = OptimizerNames();
+  if (std::find(all.begin(), all.end(), name) == all.end()) {
+    std::string names;
+    for (const auto& n : all) names += (names.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("--optimizer = '" + name + "': must be one of " + names);
+  }
+  return name;
+}
+
+int RunOptions::ResolveThreads() const {
+  if (threads > 0) return threads;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+}  // namespace apiary::cli
