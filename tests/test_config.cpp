@@ -1,1 +1,224 @@
+// Loading scenarios and presets: the shipped files load, and every rule has its error.
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "apiary/config.hpp"
+#include "apiary/formation_problem.hpp"
+
+namespace apiary {
+namespace {
+
+const std::string kDir = std::string(APIARY_SOURCE_DIR) + "/config/";
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string V5() { return ReadText(kDir + "scenarios/paper_v5.yaml"); }
+
+// Replaces the first occurrence of `from` (which must exist) by `to`.
+std::string Edit(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// The error text for a scenario document, or "" when it loads.
+std::string ScenarioError(const std::string& text) {
+  try {
+    LoadScenarioString(text, "v5.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioFiles, EveryShippedScenarioLoads) {
+  for (const char* name : {"paper_v5", "paper_v5_dsafe5m", "line5", "triangle7"}) {
+    const Scenario s = LoadScenarioFile(kDir + "scenarios/" + name + ".yaml");
+    EXPECT_EQ(s.name, name);
+    EXPECT_NO_THROW(FormationProblem{s});
+  }
+}
+
+TEST(ScenarioFiles, PaperV5IsTable3InSiUnits) {
+  const Scenario s = LoadScenarioFile(kDir + "scenarios/paper_v5.yaml");
+  ASSERT_EQ(s.num_uavs(), 5);
+  EXPECT_EQ(s.dimension(), 76);  // Table 4's Dim
+  EXPECT_EQ(s.uavs[s.centre_index].id, 3);
+  EXPECT_EQ(s.uavs[0].initial.x, -17000);
+  EXPECT_EQ(s.uavs[0].initial.y, -40000);
+  EXPECT_EQ(s.uavs[0].initial.z, -4000);
+  EXPECT_EQ(s.uavs[4].target_offset_m[1], -20000);
+  EXPECT_DOUBLE_EQ(s.uavs[0].initial.chi, M_PI / 2);
+  EXPECT_DOUBLE_EQ(s.bounds.upper.roll_rad, M_PI / 2);
+  EXPECT_EQ(s.d_safe_m, 5000);
+  EXPECT_EQ(s.d_comm_m, 45000);
+  EXPECT_EQ(s.objective.sigma1, 1e7);
+  EXPECT_EQ(s.objective.sigma3, 1e5);
+  EXPECT_EQ(LoadScenarioFile(kDir + "scenarios/paper_v5_dsafe5m.yaml").d_safe_m, 5);
+}
+
+TEST(ScenarioRules, MissingKeyNamesFileLineAndField) {
+  // The line is where the enclosing mapping starts.
+  EXPECT_EQ(ScenarioError(Edit(V5(), "  d_comm_m: 45000          # Section 4: 45 km\n", "")),
+            "v5.yaml:16: constraints.d_comm_m is missing: it is required in constraints");
+}
+
+TEST(ScenarioRules, UnknownKeyIsAnError) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "  d_safe_m: 5000\n", "  d_safe_m: 5000\n  d_safe_km: 5\n")),
+            "v5.yaml:17: constraints.d_safe_km is not a known key of constraints (see docs/configuration.md)");
+}
+
+TEST(ScenarioRules, WrongTypeIsAnError) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "d_safe_m: 5000", "d_safe_m: five")),
+            "v5.yaml:16: constraints.d_safe_m = 'five': must be a number");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "segments: 5 ", "segments: 2.5 ")),
+            "v5.yaml:57: cptd.segments = '2.5': must be an integer");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "roll_deg: [-90, 90]", "roll_deg: 90")),
+            "v5.yaml:14: control_bounds.roll_deg = '90': must be a list of 2 numbers");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "airframe:   ", "airframe: 3\nx:")),
+            "v5.yaml:5: airframe = '3': must be a mapping");
+}
+
+TEST(ScenarioRules, ZeroSegmentsIsOutOfRange) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "segments: 5 ", "segments: 0 ")),
+            "v5.yaml:57: cptd.segments = 0: must lie in [1, 10000]");
+}
+
+TEST(ScenarioRules, ValueOutOfRangeNamesTheRule) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "weight_n: 5000", "weight_n: -5")),
+            "v5.yaml:10: airframe.weight_n: = -5: must be > 0");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "dt_p_s: [1, 100]", "dt_p_s: [100, 1]")),
+            "v5.yaml:58: cptd.dt_p_s[1]: = 1: must be > dt_p_s[0] = 100");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "thrust_n: [1, 200000]", "thrust_n: [300000, 200000]")),
+            "v5.yaml:12: control_bounds.thrust_n[1]: = 200000: upper bound must be > lower bound 300000");
+}
+
+TEST(ScenarioRules, CommRangeMustExceedSafetyDistance) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "d_comm_m: 45000", "d_comm_m: 4000")),
+            "v5.yaml:17: constraints.d_comm_m: = 4000: must be > d_safe_m = 5000");
+}
+
+TEST(ScenarioRules, TwoUavsStartingInsideDSafeArePhysicallyImpossible) {
+  const std::string e = ScenarioError(Edit(V5(), "position_m: [-15000, -20000, -2000]", "position_m: [-16000, -38000, -3000]"));
+  EXPECT_EQ(e, "v5.yaml:28: uavs[1].position_m: = 2449.489743: UAV 1 and UAV 2 start this many "
+               "metres apart: must be >= constraints.d_safe_m = 5000");
+}
+
+TEST(ScenarioRules, TargetListMustMatchTheUavCount) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "    - [-20000, -20000, 0]\n", "")),
+            "v5.yaml:51: target.offsets_m has 4 entries: must have one per UAV of uavs (5), in the same order");
+}
+
+TEST(ScenarioRules, CentreUavMustExist) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "centre_uav: 3", "centre_uav: 9")),
+            "v5.yaml:18: centre_uav = 9: must be the id of one of the UAVs in uavs");
+}
+
+TEST(ScenarioRules, CentreTargetOffsetMustBeZero) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "    - [0, 0, 0]\n", "    - [0, 1000, 0]\n")),
+            "v5.yaml:53: target.offsets_m[2]: = 1000: the centre UAV's target offset must be [0, 0, 0]");
+}
+
+TEST(ScenarioRules, TargetPlacesMustRespectTheDistances) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "    - [-10000, 10000, 0]\n", "    - [-19000, 19000, 0]\n")),
+            "v5.yaml:52: target.offsets_m[1]: = 1414.213562: target places of UAV 1 and UAV 2 are this "
+            "many metres apart: must lie in [d_safe_m, d_comm_m] = [5000, 45000]");
+}
+
+TEST(ScenarioRules, DuplicateIdsAreAnError) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "- id: 2", "- id: 1")), "v5.yaml:27: uavs[1].id: = 1: ids must be unique");
+}
+
+TEST(ScenarioRules, InitialSpeedMustBeInsideTheModel) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "speed_mps: 200", "speed_mps: 0.5")),
+            "v5.yaml:24: uavs[0].speed_mps: = 0.5: must be > objective.model_limits.v_min_mps = 1");
+}
+
+TEST(ScenarioRules, UnknownPenaltyModeIsAnError) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "mode: flat", "mode: steep")),
+            "v5.yaml:69: objective.nonphysical.mode = 'steep': must be flat or graded");
+}
+
+TEST(ScenarioRules, MalformedYamlIsAnError) {
+  const std::string e = ScenarioError(Edit(V5(), "d_safe_m: 5000", "d_safe_m: [5000"));
+  EXPECT_NE(e.find("v5.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
+}
+
+TEST(ScenarioRules, MissingFileIsAnError) {
+  try {
+    LoadScenarioFile("/nonexistent/x.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/x.yaml: cannot open the file");
+  }
+}
+
+std::string Paper() { return ReadText(kDir + "optimizers/paper.yaml"); }
+
+std::string PresetError(const std::string& text) {
+  try {
+    LoadOptimizerPresetString(text, "p.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PresetFiles, PaperPresetHoldsTheBuiltInDefaults) {
+  const OptimizerPreset p = LoadOptimizerPresetFile(kDir + "optimizers/paper.yaml");
+  const OptimizerSettings d;
+  EXPECT_EQ(p.default_optimizer, "mabc");
+  EXPECT_EQ(p.cycles.value_or(-1), 600);
+  EXPECT_FALSE(p.evaluations.has_value());
+  EXPECT_EQ(p.settings.abc.food_sources, d.abc.food_sources);
+  EXPECT_EQ(p.settings.abc.onlookers, d.abc.onlookers);
+  EXPECT_EQ(p.settings.abc.limit, d.abc.limit);
+  EXPECT_FALSE(p.settings.abc.mr_min.has_value());
+  EXPECT_EQ(p.settings.abc.batch_synchronous, d.abc.batch_synchronous);
+  EXPECT_EQ(p.settings.pso.particles, d.pso.particles);
+  EXPECT_EQ(p.settings.pso.c1, d.pso.c1);
+  EXPECT_EQ(p.settings.pso.inertia, d.pso.inertia);
+  EXPECT_EQ(p.settings.pso.velocity_clamp, d.pso.velocity_clamp);
+  EXPECT_EQ(p.settings.ga.p_crossover, d.ga.p_crossover);
+  EXPECT_EQ(p.settings.ga.p_mutation, d.ga.p_mutation);
+  EXPECT_EQ(p.settings.ga.beta, d.ga.beta);
+  EXPECT_EQ(p.settings.ga.rho, d.ga.rho);
+  EXPECT_EQ(p.settings.hpsoga.p_breed, d.hpsoga.p_breed);
+  EXPECT_EQ(p.settings.hpsoga.pso.c2, d.pso.c2);
+}
+
+TEST(PresetRules, MrAcceptsANumberOrPaper) {
+  const OptimizerPreset p = LoadOptimizerPresetString(Edit(Paper(), "mr_max: paper", "mr_max: 0.5"), "p.yaml");
+  EXPECT_EQ(p.settings.abc.mr_max.value_or(-1), 0.5);
+  EXPECT_EQ(PresetError(Edit(Paper(), "mr_max: paper", "mr_max: lots")),
+            "p.yaml:11: abc.mr_max = 'lots': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for "
+            "mr_min, 2/D for mr_max)");
+  EXPECT_EQ(PresetError(Edit(Paper(), "mr_max: paper", "mr_max: 1.5")), "p.yaml:11: abc.mr_max: = 1.500000: must lie in (0, 1]");
+}
+
+TEST(PresetRules, BudgetNeedsExactlyOneKind) {
+  EXPECT_EQ(PresetError(Edit(Paper(), "cycles: 600 ", "cycles: 600\n  evaluations: 5 ")),
+            "p.yaml:5: budget must give exactly one of cycles or evaluations");
+}
+
+TEST(PresetRules, ValuesOutOfRangeAndUnknownOptimizer) {
+  EXPECT_EQ(PresetError(Edit(Paper(), "p_crossover: 0.9", "p_crossover: 1.9")),
+            "p.yaml:21: ga.p_crossover: = 1.900000: must lie in [0, 1]");
+  EXPECT_EQ(PresetError(Edit(Paper(), "food_sources: 300", "food_sources: 0")),
+            "p.yaml:7: abc.food_sources = 0: must lie in [1, 100000000]");
+  EXPECT_EQ(PresetError(Edit(Paper(), "optimizer: mabc", "optimizer: sa")),
+            "p.yaml:3: optimizer = 'sa': not a known optimizer");
+}
+
+}  // namespace
+}  // namespace apiary

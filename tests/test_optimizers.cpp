@@ -1,1 +1,217 @@
+// The optimisers: convergence on small problems, determinism, evaluator independence.
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../common/src/algorithms.hpp"
+#include "apiary/benchmark_functions.hpp"
+#include "apiary/formation_problem.hpp"
+#include "apiary/optimizer.hpp"
+#include "test_support.hpp"
+
+namespace apiary {
+namespace {
+
+// The paper's parameters with populations small enough for a unit test.
+OptimizerSettings SmallSettings() {
+  OptimizerSettings s;
+  s.abc.food_sources = 20;
+  s.abc.onlookers = 20;
+  s.abc.limit = 50;
+  s.pso.particles = 30;
+  // The paper's w = 0.8, c1 = c2 = 2.01 lie outside PSO's convergence region
+  // (c1 + c2 < 2 (1 + w)) and settle only through the velocity clamp, slowly; for a
+  // test of the mechanics, use coefficients inside it.
+  s.pso.inertia = 0.6;
+  s.pso.c1 = s.pso.c2 = 1.5;
+  s.ga.population = 40;
+  s.ga.expected_cycles = 400;
+  s.hpsoga.pso = s.pso;
+  s.hpsoga.ga = s.ga;
+  return s;
+}
+
+RunResult RunOne(const std::string& name, const Problem& p, std::uint64_t seed, Budget budget,
+              BatchEvaluator& ev, OptimizerSettings s = SmallSettings()) {
+  auto opt = MakeOptimizer(name, s, p, seed);
+  return Minimize(*opt, p, ev, budget, seed);
+}
+
+class EachOptimizer : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EachOptimizer, ReachesNearTheOptimumOfA3dSphere) {
+  const TestFunctionProblem sphere(TestFunction::kSphere, 3);
+  SerialEvaluator ev;
+  const RunResult r = RunOne(GetParam(), sphere, 11, Budget::Cycles(600), ev);
+  // A uniform point of [-100, 100]^3 has E[f] = 3 * 100^2 / 3 = 1e4.
+  EXPECT_LT(r.best.J, 1e-2) << GetParam();
+}
+
+TEST_P(EachOptimizer, ReachesNearTheOptimumOfA3dAckley) {
+  // Ackley's local minima sit near integer points with f >= ~2.6 in 3-D; < 0.5 is the
+  // global basin.
+  const TestFunctionProblem ackley(TestFunction::kAckley, 3);
+  SerialEvaluator ev;
+  const RunResult r = RunOne(GetParam(), ackley, 5, Budget::Cycles(600), ev);
+  EXPECT_LT(r.best.J, 0.5) << GetParam();
+}
+
+TEST_P(EachOptimizer, IsBitIdenticalForTheSameSeed) {
+  const TestFunctionProblem f(TestFunction::kSchwefel, 8);
+  SerialEvaluator ev;
+  const RunResult a = RunOne(GetParam(), f, 42, Budget::Cycles(30), ev);
+  const RunResult b = RunOne(GetParam(), f, 42, Budget::Cycles(30), ev);
+  const RunResult c = RunOne(GetParam(), f, 43, Budget::Cycles(30), ev);
+  EXPECT_EQ(a.best_x, b.best_x);
+  EXPECT_EQ(a.best.J, b.best.J);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t k = 0; k < a.trace.size(); ++k) EXPECT_EQ(a.trace[k].best.J, b.trace[k].best.J);
+  EXPECT_NE(a.best_x, c.best_x);  // and the seed matters
+}
+
+TEST_P(EachOptimizer, SerialAndThreadPoolEvaluatorsGiveIdenticalRuns) {
+  Scenario s = testing::TwoUavScenario();
+  s.cptd.segments = 3;
+  s.cptd.substeps = 10;
+  s.cptd.dt_max_s = 100;
+  const FormationProblem p(s);
+  SerialEvaluator serial;
+  ThreadPoolEvaluator pool(3);
+  const RunResult a = RunOne(GetParam(), p, 7, Budget::Cycles(15), serial);
+  const RunResult b = RunOne(GetParam(), p, 7, Budget::Cycles(15), pool);
+  EXPECT_EQ(a.best_x, b.best_x);
+  EXPECT_EQ(a.best.J, b.best.J);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+}
+
+TEST_P(EachOptimizer, StaysInsideTheBounds) {
+  const TestFunctionProblem f(TestFunction::kRosenbrock, 6);
+  SerialEvaluator ev;
+  auto opt = MakeOptimizer(GetParam(), SmallSettings(), f, 3);
+  for (int k = 0; k < 60; ++k) {
+    const CandidateBatch& X = opt->Ask();
+    for (int c = 0; c < X.cols(); ++c) {
+      ASSERT_TRUE(((X.col(c) - f.lower()).array() >= 0).all());
+      ASSERT_TRUE(((f.upper() - X.col(c)).array() >= 0).all());
+    }
+    std::vector<Objective> out;
+    ev.Evaluate(f, X, out);
+    opt->Tell(out);
+  }
+}
+
+TEST_P(EachOptimizer, EvaluationBudgetStopsWithinOneBatch) {
+  const TestFunctionProblem f(TestFunction::kSphere, 4);
+  SerialEvaluator ev;
+  const RunResult r = RunOne(GetParam(), f, 1, Budget::Evaluations(1000), ev);
+  EXPECT_GE(r.evaluations, 1000);
+  EXPECT_LT(r.evaluations, 1000 + 40);  // no batch of SmallSettings exceeds 40
+  EXPECT_EQ(r.trace.back().evaluations, r.evaluations);
+}
+
+TEST_P(EachOptimizer, TellRejectsAWronglySizedBatch) {
+  const TestFunctionProblem f(TestFunction::kSphere, 4);
+  auto opt = MakeOptimizer(GetParam(), SmallSettings(), f, 1);
+  opt->Ask();
+  EXPECT_THROW(opt->Tell(std::vector<Objective>(3)), std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, EachOptimizer, ::testing::Values("mabc", "abc", "pso", "ga", "hpsoga"),
+                         [](const auto& info) { return info.param; });
+
+TEST(Abc, ModificationRateRunsFromMrMinForTheBestToMrMaxForTheWorst) {
+  const double D = 76;
+  EXPECT_DOUBLE_EQ(detail::Abc::ModificationRate(10, 10, 1000, 1 / D, 2 / D), 1 / D);
+  EXPECT_DOUBLE_EQ(detail::Abc::ModificationRate(1000, 10, 1000, 1 / D, 2 / D), 2 / D);
+  // Eq. 24: log10(100 / 10) / log10(1000 / 10) = 1/2.
+  EXPECT_DOUBLE_EQ(detail::Abc::ModificationRate(100, 10, 1000, 1 / D, 2 / D), 1.5 / D);
+  // All equal: MR = 1/D.
+  EXPECT_DOUBLE_EQ(detail::Abc::ModificationRate(5, 5, 5, 1 / D, 2 / D), 1 / D);
+  // Non-positive objectives are shifted so that the best is 1.
+  EXPECT_DOUBLE_EQ(detail::Abc::ModificationRate(-10, -10, 89, 0.1, 0.3), 0.1);
+  EXPECT_DOUBLE_EQ(detail::Abc::ModificationRate(89, -10, 89, 0.1, 0.3), 0.3);
+  EXPECT_NEAR(detail::Abc::ModificationRate(-1, -10, 89, 0.1, 0.3), 0.2, 1e-12);
+}
+
+TEST(Abc, OneCycleIsEmployedThenOnlookerBatches) {
+  const TestFunctionProblem f(TestFunction::kSphere, 3);
+  OptimizerSettings s = SmallSettings();
+  s.abc.food_sources = 7;
+  s.abc.onlookers = 11;
+  auto opt = MakeOptimizer("mabc", s, f, 1);
+  SerialEvaluator ev;
+  std::vector<Objective> out;
+  const int sizes[] = {7, 7, 11, 7, 11};
+  const int cycles_after[] = {0, 0, 1, 1, 2};
+  for (int k = 0; k < 5; ++k) {
+    const CandidateBatch& X = opt->Ask();
+    EXPECT_EQ(X.cols(), sizes[k]) << k;
+    ev.Evaluate(f, X, out);
+    opt->Tell(out);
+    EXPECT_EQ(opt->cycles(), cycles_after[k]) << k;
+  }
+  EXPECT_EQ(opt->evaluations(), 7 + 7 + 11 + 7 + 11);
+}
+
+TEST(Abc, SequentialModeIsDeterministicAndConverges) {
+  const TestFunctionProblem f(TestFunction::kSphere, 5);
+  OptimizerSettings s = SmallSettings();
+  s.abc.batch_synchronous = false;
+  SerialEvaluator ev;
+  const RunResult a = RunOne("mabc", f, 9, Budget::Cycles(300), ev, s);
+  const RunResult b = RunOne("mabc", f, 9, Budget::Cycles(300), ev, s);
+  EXPECT_EQ(a.best_x, b.best_x);
+  EXPECT_GE(a.evaluations, 20 + 300 * 40);  // plus at most one scout per cycle
+  EXPECT_LE(a.evaluations, 20 + 300 * 41);
+  EXPECT_LT(a.best.J, 1e-2);
+}
+
+TEST(Abc, ScoutReplacesAnExhaustedSource) {
+  // A flat function never improves, so trials pile up and scouts appear.
+  const TestFunctionProblem f(TestFunction::kSphere, 2);
+  OptimizerSettings s = SmallSettings();
+  s.abc.limit = 3;
+  auto opt = MakeOptimizer("abc", s, f, 2);
+  int single = 0;
+  for (int k = 0; k < 40; ++k) {
+    const CandidateBatch& X = opt->Ask();
+    if (X.cols() == 1) ++single;
+    std::vector<Objective> out(X.cols());  // every J = 0: nothing ever improves
+    opt->Tell(out);
+  }
+  EXPECT_GT(single, 0);
+}
+
+TEST(Optimizers, UnknownNameAndBadSettingsAreClearErrors) {
+  const TestFunctionProblem f(TestFunction::kSphere, 3);
+  try {
+    MakeOptimizer("de", OptimizerSettings{}, f, 1);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "optimizer = 'de': must be one of mabc, abc, pso, ga, hpsoga");
+  }
+  OptimizerSettings s;
+  s.abc.food_sources = 1;
+  try {
+    MakeOptimizer("mabc", s, f, 1);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "abc.food_sources: = 1: must be >= 2");
+  }
+}
+
+TEST(Optimizers, PaperDefaultsAreTheTableValues) {
+  const OptimizerSettings s;
+  EXPECT_EQ(s.abc.food_sources, 300);
+  EXPECT_EQ(s.abc.onlookers, 600);
+  EXPECT_EQ(s.abc.limit, 1000);
+  EXPECT_EQ(s.pso.particles, 300);
+  EXPECT_EQ(s.pso.c1, 2.01);
+  EXPECT_EQ(s.pso.inertia, 0.8);
+  EXPECT_EQ(s.ga.p_crossover, 0.9);
+  EXPECT_EQ(s.ga.p_mutation, 0.05);
+  EXPECT_EQ(s.hpsoga.p_breed, 0.5);
+}
+
+}  // namespace
+}  // namespace apiary

@@ -26,6 +26,7 @@ void RequirePositive(const std::string& field, double value) {
 }
 
 std::string Uav(int i) { return "uavs[" + std::to_string(i) + "]"; }
+std::string Target(int i) { return "target.offsets_m[" + std::to_string(i) + "]"; }
 
 }  // namespace
 
@@ -93,7 +94,7 @@ void Scenario::Validate() const {
     const double p[3] = {u.initial.x, u.initial.y, u.initial.z};
     for (int k = 0; k < 3; ++k) {
       RequireFinite(Uav(i) + ".position_m[" + std::to_string(k) + "]", p[k]);
-      RequireFinite(Uav(i) + ".target_offset_m[" + std::to_string(k) + "]", u.target_offset_m[k]);
+      RequireFinite(Target(i) + "[" + std::to_string(k) + "]", u.target_offset_m[k]);
     }
     RequireFinite(Uav(i) + ".speed_mps", u.initial.v);
     Require(u.initial.v > objective.limits.v_min_mps, Uav(i) + ".speed_mps", u.initial.v,
@@ -106,7 +107,7 @@ void Scenario::Validate() const {
     RequireFinite(Uav(i) + ".heading_deg", u.initial.chi);
   }
   const auto& c = uavs[centre_index].target_offset_m;
-  Require(c[0] == 0 && c[1] == 0 && c[2] == 0, Uav(centre_index) + ".target_offset_m",
+  Require(c[0] == 0 && c[1] == 0 && c[2] == 0, Target(centre_index),
           std::hypot(c[0], c[1], c[2]), "the centre UAV's target offset must be [0, 0, 0]");
   for (int i = 0; i < num_uavs(); ++i) {
     for (int j = i + 1; j < num_uavs(); ++j) {
@@ -118,7 +119,7 @@ void Scenario::Validate() const {
                   Num(d_safe_m));
       const auto &ra = uavs[i].target_offset_m, &rb = uavs[j].target_offset_m;
       const double dt = std::hypot(ra[0] - rb[0], ra[1] - rb[1], ra[2] - rb[2]);
-      Require(dt >= d_safe_m && dt <= d_comm_m, Uav(j) + ".target_offset_m", dt,
+      Require(dt >= d_safe_m && dt <= d_comm_m, Target(j), dt,
               "target places of UAV " + std::to_string(uavs[i].id) + " and UAV " +
                   std::to_string(uavs[j].id) + " are this many metres apart: must lie in [d_safe_m, d_comm_m] = [" +
                   Num(d_safe_m) + ", " + Num(d_comm_m) + "]");

@@ -1,5 +1,5 @@
-# The paper's optimiser parameters (Section 4 and Table 4). `apiary plan` uses this file
-# unless --preset names another. Every key is required; see docs/configuration.md.
+# The paper's optimiser parameters (Section 4 and Table 4): the same values `apiary` has
+# built in. Copy and edit, then pass --preset FILE. Every key is required (docs/configuration.md).
 optimizer: mabc            # the default algorithm: the paper's modified ABC
 budget:
   cycles: 600              # T_p (Section 4); give `evaluations: N` instead for an equal-cost budget

@@ -17,7 +17,6 @@ constraints:
   d_comm_m: 45000          # Section 4: 45 km
 centre_uav: 3             # the formation's centre UAV m (J3 is relative to it)
 # Initial positions: Table 3 (km, relative to UAV3, which starts at the origin).
-# Target offsets: Table 3's terminal positions relative to UAV3.
 # Our choice (the paper says 'arbitrary'): every UAV starts at 200 m/s, level, heading +y.
 uavs:
   - id: 1
@@ -25,31 +24,35 @@ uavs:
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [-20000, 20000, 0]
   - id: 2
     position_m: [-15000, -20000, -2000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [-10000, 10000, 0]
   - id: 3
     position_m: [0, 0, 0]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [0, 0, 0]
   - id: 4
     position_m: [15000, -20000, 2000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [-10000, -10000, 0]
   - id: 5
     position_m: [15000, -40000, 4000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [-20000, -20000, 0]
+target:
+  # Target offsets: Table 3's terminal positions relative to UAV3.
+  # One offset per UAV, in the order of `uavs`, relative to the centre UAV (m).
+  offsets_m:
+    - [-20000, 20000, 0]
+    - [-10000, 10000, 0]
+    - [0, 0, 0]
+    - [-10000, -10000, 0]
+    - [-20000, -20000, 0]
 cptd:
   segments: 5             # n_p (Table 4's Dim = 76 = 3*5*5 + 1)
   dt_p_s: [1, 100]        # our choice: the paper leaves the bounds of dt_p open

@@ -17,7 +17,6 @@ constraints:
   d_comm_m: 45000          # Section 4: 45 km
 centre_uav: 4             # the formation's centre UAV m (J3 is relative to it)
 # Our choice of start: an inverted V stepped in altitude, 1 km per place, relative to UAV4 at the origin.
-# Our choice of target: a triangle pointing +y with UAV4 at its apex, a 24 km base 20 km behind it, at one altitude.
 # Our choice (the paper says 'arbitrary'): every UAV starts at 200 m/s, level, heading +y.
 uavs:
   - id: 1
@@ -25,43 +24,47 @@ uavs:
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [-12000, -20000, 0]
   - id: 2
     position_m: [-8000, -20000, -2000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [-6000, -10000, 0]
   - id: 3
     position_m: [-4000, -10000, -1000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [-4000, -20000, 0]
   - id: 4
     position_m: [0, 0, 0]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [0, 0, 0]
   - id: 5
     position_m: [4000, -10000, 1000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [4000, -20000, 0]
   - id: 6
     position_m: [8000, -20000, 2000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [6000, -10000, 0]
   - id: 7
     position_m: [12000, -30000, 3000]
     speed_mps: 200
     flight_path_deg: 0
     heading_deg: 90
-    target_offset_m: [12000, -20000, 0]
+target:
+  # Our choice of target: a triangle pointing +y with UAV4 at its apex, a 24 km base 20 km behind it, at one altitude.
+  # One offset per UAV, in the order of `uavs`, relative to the centre UAV (m).
+  offsets_m:
+    - [-12000, -20000, 0]
+    - [-6000, -10000, 0]
+    - [-4000, -20000, 0]
+    - [0, 0, 0]
+    - [4000, -20000, 0]
+    - [6000, -10000, 0]
+    - [12000, -20000, 0]
 cptd:
   segments: 5             # n_p (as for the V5: Table 4 gives Dim only for N = 5)
   dt_p_s: [1, 100]        # our choice: the paper leaves the bounds of dt_p open

@@ -59,8 +59,6 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
     spec.initial.v = u.Real("speed_mps");
     spec.initial.gamma = u.Real("flight_path_deg") * kDeg;
     spec.initial.chi = u.Real("heading_deg") * kDeg;
-    auto t = u.Reals("target_offset_m", 3);
-    spec.target_offset_m = {t[0], t[1], t[2]};
     u.Finish();
     if (spec.id == centre_id) s.centre_index = static_cast<int>(i);
     s.uavs.push_back(spec);
@@ -68,6 +66,19 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   if (s.centre_index < 0) {
     r.Fail("centre_uav", "= " + std::to_string(centre_id) + ": must be the id of one of the UAVs in uavs");
   }
+
+  auto target = r.Map("target");
+  const YAML::Node offsets = target.Node("offsets_m");
+  if (!offsets.IsSequence() || offsets.size() != s.uavs.size()) {
+    target.Fail("offsets_m", "has " + std::to_string(offsets.IsSequence() ? offsets.size() : 0) +
+                                 " entries: must have one per UAV of uavs (" +
+                                 std::to_string(s.uavs.size()) + "), in the same order");
+  }
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    const auto t = target.RealsAt(offsets[i], "offsets_m[" + std::to_string(i) + "]", 3);
+    s.uavs[i].target_offset_m = {t[0], t[1], t[2]};
+  }
+  target.Finish();
 
   auto k = r.Map("cptd");
   s.cptd.segments = CheckedInt(k, "segments", 1, 10000);

@@ -110,7 +110,11 @@ std::optional<std::string> YamlReader::OptionalStr(const std::string& key) {
 }
 
 std::vector<double> YamlReader::Reals(const std::string& key, std::size_t count) {
-  YAML::Node n = Get(key);
+  return RealsAt(Get(key), key, count);
+}
+
+std::vector<double> YamlReader::RealsAt(const YAML::Node& n, const std::string& key, std::size_t count) {
+  source_->lines[Field(key)] = n.Mark().line + 1;
   if (!n.IsSequence() || n.size() != count) {
     source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a list of " +
                                          std::to_string(count) + " numbers");

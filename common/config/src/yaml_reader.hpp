@@ -34,6 +34,10 @@ class YamlReader {
   std::string Str(const std::string& key);
   std::optional<std::string> OptionalStr(const std::string& key);
   std::vector<double> Reals(const std::string& key, std::size_t n);
+  // Three-part access for lists of lists: the raw node of a key, then typed reads of
+  // its elements with their own field names (relative to this mapping).
+  YAML::Node Node(const std::string& key) { return Get(key); }
+  std::vector<double> RealsAt(const YAML::Node& n, const std::string& rel_field, std::size_t count);
   YamlReader Map(const std::string& key);
   std::vector<YamlReader> SeqOfMaps(const std::string& key);
   // Throws for any key of this mapping that was not read.

@@ -119,7 +119,9 @@ Eigen::VectorXd DecisionVectorFromJson(const json& doc, const Problem& problem,
     const std::string at = "decision_vector[" + std::to_string(j) + "]";
     if (!v[j].is_number()) fail(at + " = " + v[j].dump() + ": must be a number");
     x[j] = v[j].get<double>();
-    if (!std::isfinite(x[j])) fail(at + " = " + v[j].dump() + ": must be finite");
+    if (!std::isfinite(x[j])) {
+      fail(at + " = " + (std::isnan(x[j]) ? "nan" : x[j] > 0 ? "inf" : "-inf") + ": must be finite");
+    }
     if (x[j] < problem.lower()[j] || x[j] > problem.upper()[j]) {
       fail(at + " = " + v[j].dump() + ": must lie in [" + json(problem.lower()[j]).dump() + ", " +
            json(problem.upper()[j]).dump() + "]");

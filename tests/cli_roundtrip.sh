@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# End to end through the binary: plan writes a file, evaluate reads it back and prints the
+# same objective; bad input gives one clear line and a non-zero exit.
+set -euo pipefail
+apiary=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles 3 --seed 5 --threads 2 \
+  --output "$tmp/plan.json" > "$tmp/plan.txt"
+grep -q "feasible:" "$tmp/plan.txt" || fail "plan printed no summary"
+"$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" --candidate "$tmp/plan.json" > "$tmp/eval.json"
+/usr/bin/python3 - "$tmp/plan.json" "$tmp/eval.json" <<'PY'
+import json, sys
+plan = json.load(open(sys.argv[1])); ev = json.load(open(sys.argv[2]))
+assert plan["objective"] == ev, (plan["objective"], ev)
+print("evaluate reproduced J =", ev["J"])
+PY
+
+# Same seed, same plan, whatever the thread count.
+"$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles 3 --seed 5 --threads 1 \
+  --output "$tmp/plan1.json" > /dev/null
+/usr/bin/python3 - "$tmp/plan.json" "$tmp/plan1.json" <<'PY'
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+assert a["decision_vector"] == b["decision_vector"]
+PY
+
+expect_error() {  # expect_error "message part" cmd...
+  local want=$1; shift
+  if "$@" > "$tmp/out" 2> "$tmp/err"; then fail "expected failure: $*"; fi
+  grep -qF -- "$want" "$tmp/err" || { cat "$tmp/err"; fail "missing '$want'"; }
+}
+expect_error "--optimizer = 'sa': must be one of" \
+  "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --optimizer sa
+expect_error "--cycles" "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles -3
+sed 's/segments: 5 /segments: 0 /' "$src/config/scenarios/paper_v5.yaml" > "$tmp/bad.yaml"
+expect_error "bad.yaml:57: cptd.segments = 0: must lie in [1, 10000]" \
+  "$apiary" plan --scenario "$tmp/bad.yaml"
+/usr/bin/python3 -c "import json; json.dump({'decision_vector': [1.0]*10}, open('$tmp/short.json','w'))"
+expect_error "decision_vector has 10 values" \
+  "$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" --candidate "$tmp/short.json"
+"$apiary" functions --function ackley --optimizer abc --dim 5 --cycles 20 > "$tmp/f.txt"
+grep -q "abc on ackley" "$tmp/f.txt" || fail "functions printed no summary"
+for sub in plan evaluate functions bench; do "$apiary" $sub --help > /dev/null; done
+echo "cli round trip: ok"
