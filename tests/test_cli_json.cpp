@@ -32,7 +32,8 @@ Planned SmallPlan() {
 
 TEST(PlanJson, HoldsEveryPartAndRoundTripsTheObjectiveExactly) {
   const Planned p = SmallPlan();
-  const json doc = json::parse(app::PlanToJson(p.problem, p.run, {"v5.yaml", Budget::Cycles(5), 1}).dump());
+  const json doc =
+      json::parse(app::PlanToJson(p.problem, p.run, {"v5.yaml", Budget::Cycles(5), 1}).dump());
   EXPECT_EQ(doc["format"], "apiary.plan/1");
   EXPECT_EQ(doc["scenario"], "paper_v5");
   EXPECT_EQ(doc["seed"], 4);
@@ -43,7 +44,8 @@ TEST(PlanJson, HoldsEveryPartAndRoundTripsTheObjectiveExactly) {
   EXPECT_EQ(doc["trajectories"].size(), 5u);
   EXPECT_EQ(doc["trajectories"][2]["uav"], 3);
   EXPECT_EQ(doc["convergence"]["cycle"].size(), 6u);  // cycles 0..5
-  for (const char* k : {"J", "J1", "J2", "J3", "T"}) EXPECT_TRUE(doc["objective"][k].is_number()) << k;
+  for (const char* k : {"J", "J1", "J2", "J3", "T"})
+    EXPECT_TRUE(doc["objective"][k].is_number()) << k;
 
   // Reading the vector back and evaluating it gives the very same objective.
   const Eigen::VectorXd x = app::DecisionVectorFromJson(doc, p.problem, "plan.json");
@@ -69,9 +71,11 @@ TEST(PlanJson, BadDecisionVectorsAreClearErrors) {
   ok[75] = 10;
   EXPECT_EQ(VectorError(json{{"x", 1}}),
             "c.json: decision_vector is missing: the file must be a JSON object holding it");
-  EXPECT_EQ(VectorError(json{{"decision_vector", "abc"}}), "c.json: decision_vector must be an array of numbers");
-  EXPECT_EQ(VectorError(json{{"decision_vector", std::vector<double>(75, 1.0)}}),
-            "c.json: decision_vector has 75 values: scenario 'paper_v5' needs 76 (3 * N * n_p + 1)");
+  EXPECT_EQ(VectorError(json{{"decision_vector", "abc"}}),
+            "c.json: decision_vector must be an array of numbers");
+  EXPECT_EQ(
+      VectorError(json{{"decision_vector", std::vector<double>(75, 1.0)}}),
+      "c.json: decision_vector has 75 values: scenario 'paper_v5' needs 76 (3 * N * n_p + 1)");
   json bad = json{{"decision_vector", ok}};
   bad["decision_vector"][3] = nullptr;  // how JSON writers often encode NaN
   EXPECT_EQ(VectorError(bad), "c.json: decision_vector[3] = null: must be a number");

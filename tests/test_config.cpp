@@ -74,7 +74,8 @@ TEST(ScenarioRules, MissingKeyNamesFileLineAndField) {
 
 TEST(ScenarioRules, UnknownKeyIsAnError) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "  d_safe_m: 5000\n", "  d_safe_m: 5000\n  d_safe_km: 5\n")),
-            "v5.yaml:17: constraints.d_safe_km is not a known key of constraints (see docs/configuration.md)");
+            "v5.yaml:17: constraints.d_safe_km is not a known key of constraints (see "
+            "docs/configuration.md)");
 }
 
 TEST(ScenarioRules, WrongTypeIsAnError) {
@@ -98,8 +99,9 @@ TEST(ScenarioRules, ValueOutOfRangeNamesTheRule) {
             "v5.yaml:10: airframe.weight_n: = -5: must be > 0");
   EXPECT_EQ(ScenarioError(Edit(V5(), "dt_p_s: [1, 100]", "dt_p_s: [100, 1]")),
             "v5.yaml:58: cptd.dt_p_s[1]: = 1: must be > dt_p_s[0] = 100");
-  EXPECT_EQ(ScenarioError(Edit(V5(), "thrust_n: [1, 200000]", "thrust_n: [300000, 200000]")),
-            "v5.yaml:12: control_bounds.thrust_n[1]: = 200000: upper bound must be > lower bound 300000");
+  EXPECT_EQ(
+      ScenarioError(Edit(V5(), "thrust_n: [1, 200000]", "thrust_n: [300000, 200000]")),
+      "v5.yaml:12: control_bounds.thrust_n[1]: = 200000: upper bound must be > lower bound 300000");
 }
 
 TEST(ScenarioRules, CommRangeMustExceedSafetyDistance) {
@@ -108,14 +110,17 @@ TEST(ScenarioRules, CommRangeMustExceedSafetyDistance) {
 }
 
 TEST(ScenarioRules, TwoUavsStartingInsideDSafeArePhysicallyImpossible) {
-  const std::string e = ScenarioError(Edit(V5(), "position_m: [-15000, -20000, -2000]", "position_m: [-16000, -38000, -3000]"));
-  EXPECT_EQ(e, "v5.yaml:28: uavs[1].position_m: = 2449.489743: UAV 1 and UAV 2 start this many "
-               "metres apart: must be >= constraints.d_safe_m = 5000");
+  const std::string e = ScenarioError(
+      Edit(V5(), "position_m: [-15000, -20000, -2000]", "position_m: [-16000, -38000, -3000]"));
+  EXPECT_EQ(e,
+            "v5.yaml:28: uavs[1].position_m: = 2449.489743: UAV 1 and UAV 2 start this many "
+            "metres apart: must be >= constraints.d_safe_m = 5000");
 }
 
 TEST(ScenarioRules, TargetListMustMatchTheUavCount) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "    - [-20000, -20000, 0]\n", "")),
-            "v5.yaml:51: target.offsets_m has 4 entries: must have one per UAV of uavs (5), in the same order");
+            "v5.yaml:51: target.offsets_m has 4 entries: must have one per UAV of uavs (5), in the "
+            "same order");
 }
 
 TEST(ScenarioRules, CentreUavMustExist) {
@@ -124,18 +129,21 @@ TEST(ScenarioRules, CentreUavMustExist) {
 }
 
 TEST(ScenarioRules, CentreTargetOffsetMustBeZero) {
-  EXPECT_EQ(ScenarioError(Edit(V5(), "    - [0, 0, 0]\n", "    - [0, 1000, 0]\n")),
-            "v5.yaml:53: target.offsets_m[2]: = 1000: the centre UAV's target offset must be [0, 0, 0]");
+  EXPECT_EQ(
+      ScenarioError(Edit(V5(), "    - [0, 0, 0]\n", "    - [0, 1000, 0]\n")),
+      "v5.yaml:53: target.offsets_m[2]: = 1000: the centre UAV's target offset must be [0, 0, 0]");
 }
 
 TEST(ScenarioRules, TargetPlacesMustRespectTheDistances) {
-  EXPECT_EQ(ScenarioError(Edit(V5(), "    - [-10000, 10000, 0]\n", "    - [-19000, 19000, 0]\n")),
-            "v5.yaml:52: target.offsets_m[1]: = 1414.213562: target places of UAV 1 and UAV 2 are this "
-            "many metres apart: must lie in [d_safe_m, d_comm_m] = [5000, 45000]");
+  EXPECT_EQ(
+      ScenarioError(Edit(V5(), "    - [-10000, 10000, 0]\n", "    - [-19000, 19000, 0]\n")),
+      "v5.yaml:52: target.offsets_m[1]: = 1414.213562: target places of UAV 1 and UAV 2 are this "
+      "many metres apart: must lie in [d_safe_m, d_comm_m] = [5000, 45000]");
 }
 
 TEST(ScenarioRules, DuplicateIdsAreAnError) {
-  EXPECT_EQ(ScenarioError(Edit(V5(), "- id: 2", "- id: 1")), "v5.yaml:27: uavs[1].id: = 1: ids must be unique");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "- id: 2", "- id: 1")),
+            "v5.yaml:27: uavs[1].id: = 1: ids must be unique");
 }
 
 TEST(ScenarioRules, InitialSpeedMustBeInsideTheModel) {
@@ -198,12 +206,15 @@ TEST(PresetFiles, PaperPresetHoldsTheBuiltInDefaults) {
 }
 
 TEST(PresetRules, MrAcceptsANumberOrPaper) {
-  const OptimizerPreset p = LoadOptimizerPresetString(Edit(Paper(), "mr_max: paper", "mr_max: 0.5"), "p.yaml");
+  const OptimizerPreset p =
+      LoadOptimizerPresetString(Edit(Paper(), "mr_max: paper", "mr_max: 0.5"), "p.yaml");
   EXPECT_EQ(p.settings.abc.mr_max.value_or(-1), 0.5);
-  EXPECT_EQ(PresetError(Edit(Paper(), "mr_max: paper", "mr_max: lots")),
-            "p.yaml:11: abc.mr_max = 'lots': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for "
-            "mr_min, 2/D for mr_max)");
-  EXPECT_EQ(PresetError(Edit(Paper(), "mr_max: paper", "mr_max: 1.5")), "p.yaml:11: abc.mr_max: = 1.500000: must lie in (0, 1]");
+  EXPECT_EQ(
+      PresetError(Edit(Paper(), "mr_max: paper", "mr_max: lots")),
+      "p.yaml:11: abc.mr_max = 'lots': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for "
+      "mr_min, 2/D for mr_max)");
+  EXPECT_EQ(PresetError(Edit(Paper(), "mr_max: paper", "mr_max: 1.5")),
+            "p.yaml:11: abc.mr_max: = 1.500000: must lie in (0, 1]");
 }
 
 TEST(PresetRules, BudgetNeedsExactlyOneKind) {

@@ -80,7 +80,9 @@ TEST(Dynamics, Rk4ConvergesAtFourthOrder) {
     t.cptd.substeps = substeps;
     const FormationProblem p(t);
     // A climbing, accelerating, banked manoeuvre: every state variable changes.
-    return p.Simulate(testing::UniformPlan(p, 1.5 * testing::TrimThrust(s, v), 1.3, 0.4, 40)).states[0].back();
+    return p.Simulate(testing::UniformPlan(p, 1.5 * testing::TrimThrust(s, v), 1.3, 0.4, 40))
+        .states[0]
+        .back();
   };
   const UavState ref = end_state(8192);
   auto err = [&](int substeps) {

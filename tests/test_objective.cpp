@@ -13,14 +13,16 @@ namespace {
 TEST(Objective, TwoUavsPassingInsideDSafeGiveTheClosedFormJ1) {
   // A flies +y from the origin; B flies -y on a parallel track offset by a < d_safe.
   // With u = Y0 - 2 v t, d = sqrt(a^2 + u^2) and the breach lasts while |u| < b,
-  // b = sqrt(d_safe^2 - a^2):  integral (d_safe - d) dt = (b d_safe - a^2 ln((b + d_safe) / a)) / (2 v).
+  // b = sqrt(d_safe^2 - a^2):  integral (d_safe - d) dt = (b d_safe - a^2 ln((b + d_safe) / a)) /
+  // (2 v).
   Scenario s = testing::TwoUavScenario();
   const double v = 200, a = 2000, Y0 = 20000, ds = s.d_safe_m;
   s.uavs[1].initial = {a, Y0, 0, v, 0, -M_PI / 2};
   s.cptd.substeps = 20000;
   const FormationProblem p(s);
   const double T = 100;  // they meet at t = 50 s; the breach lasts 2 b / (2 v) ~ 23 s
-  const Objective o = p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, v), 1, 0, T).data());
+  const Objective o =
+      p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, v), 1, 0, T).data());
   const double b = std::sqrt(ds * ds - a * a);
   const double expected_m_s = (b * ds - a * a * std::log((b + ds) / a)) / (2 * v);
   EXPECT_TRUE(o.in_model);
@@ -35,7 +37,8 @@ TEST(Objective, ParallelFlightBeyondDCommGivesJ2OfExcessTimesDuration) {
   s.uavs[1].initial.x = 50000;  // 5 km beyond d_comm, for the whole manoeuvre
   const FormationProblem p(s);
   const double T = 120;
-  const Objective o = p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, 200), 1, 0, T).data());
+  const Objective o =
+      p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, 200), 1, 0, T).data());
   EXPECT_NEAR(o.J2, 5.0 * T, 1e-9);  // km * s
   EXPECT_EQ(o.J1, 0);
 }
@@ -43,7 +46,8 @@ TEST(Objective, ParallelFlightBeyondDCommGivesJ2OfExcessTimesDuration) {
 TEST(Objective, FormationAlreadyAtItsTargetHasZeroJ3) {
   Scenario s = testing::TwoUavScenario();
   const FormationProblem p(s);
-  const Objective o = p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, 200), 1, 0, 80).data());
+  const Objective o =
+      p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, 200), 1, 0, 80).data());
   EXPECT_NEAR(o.J3, 0, 1e-18);
   EXPECT_NEAR(o.formation_error_m, 0, 1e-6);
   EXPECT_TRUE(o.feasible());
@@ -54,7 +58,8 @@ TEST(Objective, J3IsTheSquaredOffsetErrorInLengthUnits) {
   Scenario s = testing::TwoUavScenario();
   s.uavs[1].target_offset_m = {13000, 4000, 0};  // the pair stays at (10000, 0, 0)
   const FormationProblem p(s);
-  const Objective o = p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, 200), 1, 0, 30).data());
+  const Objective o =
+      p.Evaluate(testing::UniformPlan(p, testing::TrimThrust(s, 200), 1, 0, 30).data());
   EXPECT_NEAR(o.J3, 3.0 * 3.0 + 4.0 * 4.0, 1e-9);  // km^2
   EXPECT_NEAR(o.formation_error_m, 5000, 1e-6);
   EXPECT_NEAR(o.J, s.objective.sigma3 * 25 + 30, 1e-3);
@@ -97,7 +102,9 @@ TEST(Objective, EveryCandidateInsideTheBoundsHasAFiniteCost) {
     for (int j = 0; j < p.dimension(); ++j) {
       // Mix interior points with points on the faces of the box.
       const double u = rng.Uniform();
-      x[j] = u < 0.1 ? p.lower()[j] : u > 0.9 ? p.upper()[j] : rng.Uniform(p.lower()[j], p.upper()[j]);
+      x[j] = u < 0.1   ? p.lower()[j]
+             : u > 0.9 ? p.upper()[j]
+                       : rng.Uniform(p.lower()[j], p.upper()[j]);
     }
     const Objective o = p.Evaluate(x.data());
     ASSERT_TRUE(std::isfinite(o.J) && std::isfinite(o.J1) && std::isfinite(o.J2) &&

@@ -32,7 +32,7 @@ OptimizerSettings SmallSettings() {
 }
 
 RunResult RunOne(const std::string& name, const Problem& p, std::uint64_t seed, Budget budget,
-              BatchEvaluator& ev, OptimizerSettings s = SmallSettings()) {
+                 BatchEvaluator& ev, OptimizerSettings s = SmallSettings()) {
   auto opt = MakeOptimizer(name, s, p, seed);
   return Minimize(*opt, p, ev, budget, seed);
 }
@@ -116,8 +116,9 @@ TEST_P(EachOptimizer, TellRejectsAWronglySizedBatch) {
   EXPECT_THROW(opt->Tell(std::vector<Objective>(3)), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, EachOptimizer, ::testing::Values("mabc", "abc", "pso", "ga", "hpsoga"),
-                         [](const auto& info) { return info.param; });
+INSTANTIATE_TEST_SUITE_P(All, EachOptimizer,
+                         ::testing::Values("mabc", "abc", "pso", "ga", "hpsoga"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(Abc, ModificationRateRunsFromMrMinForTheBestToMrMaxForTheWorst) {
   const double D = 76;

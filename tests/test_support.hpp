@@ -34,7 +34,8 @@ inline Scenario TwoUavScenario() {
 inline double TrimThrust(const Scenario& s, double v) { return s.airframe.drag_factor() * v * v; }
 
 // A decision vector with the same control (F, n, phi) for every UAV and segment.
-inline Eigen::VectorXd UniformPlan(const FormationProblem& p, double F, double n, double phi, double dt) {
+inline Eigen::VectorXd UniformPlan(const FormationProblem& p, double F, double n, double phi,
+                                   double dt) {
   Eigen::VectorXd x(p.dimension());
   for (int i = 0; i < p.scenario().num_uavs(); ++i) {
     for (int k = 0; k < p.scenario().cptd.segments; ++k) {

@@ -16,7 +16,8 @@ class Abc final : public Optimizer {
   void Tell(const std::vector<Objective>& results) override;
 
   // Eq. 24 generalised to [mr_min, mr_max]; exposed for tests.
-  static double ModificationRate(double J, double J_min, double J_max, double mr_min, double mr_max);
+  static double ModificationRate(double J, double J_min, double J_max, double mr_min,
+                                 double mr_max);
 
  private:
   enum class Phase { kInit, kEmployed, kOnlooker, kScout };
@@ -28,14 +29,14 @@ class Abc final : public Optimizer {
 
   AbcSettings s_;
   double mr_min_, mr_max_;
-  Eigen::MatrixXd foods_;      // dim x N_f
+  Eigen::MatrixXd foods_;  // dim x N_f
   std::vector<Objective> obj_;
   std::vector<int> trial_;
   Phase phase_ = Phase::kInit;
-  int next_ = 0;               // position within the current phase
+  int next_ = 0;  // position within the current phase
   int scout_ = -1;
   CandidateBatch batch_;
-  std::vector<int> target_;    // source index of each column of batch_
+  std::vector<int> target_;  // source index of each column of batch_
   std::vector<double> cumulative_fitness_;
 };
 

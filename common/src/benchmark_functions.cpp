@@ -21,10 +21,18 @@ TestFunctionProblem::TestFunctionProblem(TestFunction f, int dimension) : f_(f) 
   }
   double b = 100;
   switch (f) {
-    case TestFunction::kSphere: b = 100; break;
-    case TestFunction::kRosenbrock: b = 30; break;
-    case TestFunction::kAckley: b = 32; break;
-    case TestFunction::kSchwefel: b = 500; break;
+    case TestFunction::kSphere:
+      b = 100;
+      break;
+    case TestFunction::kRosenbrock:
+      b = 30;
+      break;
+    case TestFunction::kAckley:
+      b = 32;
+      break;
+    case TestFunction::kSchwefel:
+      b = 500;
+      break;
   }
   lower_ = Eigen::VectorXd::Constant(dimension, -b);
   upper_ = Eigen::VectorXd::Constant(dimension, b);
@@ -32,10 +40,14 @@ TestFunctionProblem::TestFunctionProblem(TestFunction f, int dimension) : f_(f) 
 
 std::string TestFunctionProblem::name() const {
   switch (f_) {
-    case TestFunction::kSphere: return "sphere";
-    case TestFunction::kRosenbrock: return "rosenbrock";
-    case TestFunction::kAckley: return "ackley";
-    case TestFunction::kSchwefel: return "schwefel";
+    case TestFunction::kSphere:
+      return "sphere";
+    case TestFunction::kRosenbrock:
+      return "rosenbrock";
+    case TestFunction::kAckley:
+      return "ackley";
+    case TestFunction::kSchwefel:
+      return "schwefel";
   }
   return "?";
 }

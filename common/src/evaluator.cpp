@@ -66,7 +66,8 @@ void ThreadPoolEvaluator::Evaluate(const Problem& problem, const CandidateBatch&
   };
   if (chunks == 1 || m < 2) {
     run_chunk(0);
-    if (chunks > 1) for (int c = 1; c < chunks; ++c) run_chunk(c);
+    if (chunks > 1)
+      for (int c = 1; c < chunks; ++c) run_chunk(c);
     return;
   }
   {

@@ -32,7 +32,7 @@ inline Derivs Deriv(const UavState& s, const SegmentControl& u, double g, double
 }
 
 inline UavState Step(const UavState& s, const Derivs& d, double h) {
-  return {s.x + h * d.x, s.y + h * d.y, s.z + h * d.z,
+  return {s.x + h * d.x, s.y + h * d.y,         s.z + h * d.z,
           s.v + h * d.v, s.gamma + h * d.gamma, s.chi + h * d.chi};
 }
 
@@ -96,8 +96,10 @@ Objective Rollout(const Scenario& sc, const double* x, int substeps, Recorder& r
         const double dx = s[i].x - s[j].x, dy = s[i].y - s[j].y, dz = s[i].z - s[j].z;
         const double d2 = dx * dx + dy * dy + dz * dz;
         if constexpr (!std::is_same_v<Recorder, NoRecorder>) rec.Pair(std::sqrt(d2));
-        if (d2 < ds2) collision += ds - std::sqrt(d2);
-        else if (d2 > dc2) comm += std::sqrt(d2) - dc;
+        if (d2 < ds2)
+          collision += ds - std::sqrt(d2);
+        else if (d2 > dc2)
+          comm += std::sqrt(d2) - dc;
       }
     }
   };
@@ -212,7 +214,8 @@ Trajectory FormationProblem::Simulate(const Eigen::VectorXd& x, int substeps) co
   traj.min_pair_distance_m = std::numeric_limits<double>::infinity();
   traj.max_pair_distance_m = 0;
   FullRecorder rec{&traj};
-  traj.objective = Rollout(scenario_, x.data(), substeps > 0 ? substeps : scenario_.cptd.substeps, rec);
+  traj.objective =
+      Rollout(scenario_, x.data(), substeps > 0 ? substeps : scenario_.cptd.substeps, rec);
   return traj;
 }
 

@@ -8,7 +8,8 @@
 
 namespace apiary::detail {
 
-double NonUniformMutation(Rng& rng, double x, double lo, double hi, int t, int horizon, double rho) {
+double NonUniformMutation(Rng& rng, double x, double lo, double hi, int t, int horizon,
+                          double rho) {
   const double frac = std::max(0.0, 1.0 - static_cast<double>(t) / horizon);
   const double r = rng.Uniform();
   const double shrink = 1.0 - std::pow(r, std::pow(frac, rho));

@@ -21,7 +21,7 @@ UavState StateDerivative(const UavState& s, const Control& u, const Airframe& a)
 
 namespace {
 UavState Axpy(const UavState& s, double h, const UavState& d) {
-  return {s.x + h * d.x, s.y + h * d.y, s.z + h * d.z,
+  return {s.x + h * d.x, s.y + h * d.y,         s.z + h * d.z,
           s.v + h * d.v, s.gamma + h * d.gamma, s.chi + h * d.chi};
 }
 }  // namespace

@@ -30,7 +30,8 @@ void Optimizer::Clip(Eigen::Ref<Eigen::VectorXd> x) const {
   for (int j = 0; j < dim_; ++j) x[j] = std::min(std::max(x[j], lo_[j]), hi_[j]);
 }
 
-void Optimizer::CheckTell(const std::vector<Objective>& results, const CandidateBatch& asked) const {
+void Optimizer::CheckTell(const std::vector<Objective>& results,
+                          const CandidateBatch& asked) const {
   if (static_cast<long>(results.size()) != asked.cols()) {
     throw std::invalid_argument(name() + ": Tell got " + std::to_string(results.size()) +
                                 " results for a batch of " + std::to_string(asked.cols()));
@@ -53,7 +54,8 @@ void ValidatePso(const PsoSettings& p, const std::string& pre) {
   RequireInt(p.particles >= 2, pre + ".particles", p.particles, "must be >= 2");
   RequireReal(p.c1 >= 0 && std::isfinite(p.c1), pre + ".c1", p.c1, "must be finite and >= 0");
   RequireReal(p.c2 >= 0 && std::isfinite(p.c2), pre + ".c2", p.c2, "must be finite and >= 0");
-  RequireReal(p.inertia >= 0 && p.inertia < 1.5, pre + ".inertia", p.inertia, "must lie in [0, 1.5)");
+  RequireReal(p.inertia >= 0 && p.inertia < 1.5, pre + ".inertia", p.inertia,
+              "must lie in [0, 1.5)");
   RequireReal(p.velocity_clamp > 0 && p.velocity_clamp <= 1, pre + ".velocity_clamp",
               p.velocity_clamp, "must lie in (0, 1]");
 }
@@ -74,8 +76,10 @@ void ValidateSettings(const OptimizerSettings& s) {
   RequireInt(a.food_sources >= 2, "abc.food_sources", a.food_sources, "must be >= 2");
   RequireInt(a.onlookers >= 1, "abc.onlookers", a.onlookers, "must be >= 1");
   RequireInt(a.limit >= 1, "abc.limit", a.limit, "must be >= 1");
-  if (a.mr_min) RequireReal(*a.mr_min > 0 && *a.mr_min <= 1, "abc.mr_min", *a.mr_min, "must lie in (0, 1]");
-  if (a.mr_max) RequireReal(*a.mr_max > 0 && *a.mr_max <= 1, "abc.mr_max", *a.mr_max, "must lie in (0, 1]");
+  if (a.mr_min)
+    RequireReal(*a.mr_min > 0 && *a.mr_min <= 1, "abc.mr_min", *a.mr_min, "must lie in (0, 1]");
+  if (a.mr_max)
+    RequireReal(*a.mr_max > 0 && *a.mr_max <= 1, "abc.mr_max", *a.mr_max, "must lie in (0, 1]");
   if (a.mr_min && a.mr_max) {
     RequireReal(*a.mr_max >= *a.mr_min, "abc.mr_max", *a.mr_max,
                 "must be >= abc.mr_min = " + std::to_string(*a.mr_min));

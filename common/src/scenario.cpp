@@ -100,28 +100,29 @@ void Scenario::Validate() const {
     Require(u.initial.v > objective.limits.v_min_mps, Uav(i) + ".speed_mps", u.initial.v,
             "must be > objective.model_limits.v_min_mps = " + Num(objective.limits.v_min_mps));
     RequireFinite(Uav(i) + ".flight_path_deg", u.initial.gamma);
-    Require(std::abs(u.initial.gamma) < objective.limits.gamma_max_rad,
-            Uav(i) + ".flight_path_deg", u.initial.gamma * 180 / M_PI,
+    Require(std::abs(u.initial.gamma) < objective.limits.gamma_max_rad, Uav(i) + ".flight_path_deg",
+            u.initial.gamma * 180 / M_PI,
             "|flight_path_deg| must be < objective.model_limits.gamma_max_deg = " +
                 Num(objective.limits.gamma_max_rad * 180 / M_PI));
     RequireFinite(Uav(i) + ".heading_deg", u.initial.chi);
   }
   const auto& c = uavs[centre_index].target_offset_m;
-  Require(c[0] == 0 && c[1] == 0 && c[2] == 0, Target(centre_index),
-          std::hypot(c[0], c[1], c[2]), "the centre UAV's target offset must be [0, 0, 0]");
+  Require(c[0] == 0 && c[1] == 0 && c[2] == 0, Target(centre_index), std::hypot(c[0], c[1], c[2]),
+          "the centre UAV's target offset must be [0, 0, 0]");
   for (int i = 0; i < num_uavs(); ++i) {
     for (int j = i + 1; j < num_uavs(); ++j) {
       const UavState &a = uavs[i].initial, &b = uavs[j].initial;
       const double d = std::hypot(a.x - b.x, a.y - b.y, a.z - b.z);
-      Require(d >= d_safe_m, Uav(j) + ".position_m", d,
-              "UAV " + std::to_string(uavs[i].id) + " and UAV " + std::to_string(uavs[j].id) +
-                  " start this many metres apart: must be >= constraints.d_safe_m = " +
-                  Num(d_safe_m));
+      Require(
+          d >= d_safe_m, Uav(j) + ".position_m", d,
+          "UAV " + std::to_string(uavs[i].id) + " and UAV " + std::to_string(uavs[j].id) +
+              " start this many metres apart: must be >= constraints.d_safe_m = " + Num(d_safe_m));
       const auto &ra = uavs[i].target_offset_m, &rb = uavs[j].target_offset_m;
       const double dt = std::hypot(ra[0] - rb[0], ra[1] - rb[1], ra[2] - rb[2]);
       Require(dt >= d_safe_m && dt <= d_comm_m, Target(j), dt,
               "target places of UAV " + std::to_string(uavs[i].id) + " and UAV " +
-                  std::to_string(uavs[j].id) + " are this many metres apart: must lie in [d_safe_m, d_comm_m] = [" +
+                  std::to_string(uavs[j].id) +
+                  " are this many metres apart: must lie in [d_safe_m, d_comm_m] = [" +
                   Num(d_safe_m) + ", " + Num(d_comm_m) + "]");
     }
   }

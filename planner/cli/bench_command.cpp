@@ -16,7 +16,8 @@ namespace apiary::cli {
 namespace {
 
 struct BenchArgs {
-  std::vector<std::string> scenarios{"config/scenarios/paper_v5.yaml", "config/scenarios/triangle7.yaml"};
+  std::vector<std::string> scenarios{"config/scenarios/paper_v5.yaml",
+                                     "config/scenarios/triangle7.yaml"};
   double min_time_s = 1.0;
   int candidates = 1000;
   long long run_cycles = 600;
@@ -71,8 +72,11 @@ void RunBench(const BenchArgs& a) {
     std::printf("%-12s %-8s %6d %9d %12.2f %16.2f %8.1f%%\n", sc.name.c_str(), "scalar",
                 sc.num_uavs(), sc.cptd.segments * sc.cptd.substeps, us, ns,
                 100.0 * in_model / a.candidates);
-    kernels.push_back({{"name", "scalar"}, {"scenario", sc.name}, {"ns_per_uav_substep", ns},
-                       {"us_per_eval", us}, {"in_model_fraction", double(in_model) / a.candidates}});
+    kernels.push_back({{"name", "scalar"},
+                       {"scenario", sc.name},
+                       {"ns_per_uav_substep", ns},
+                       {"us_per_eval", us},
+                       {"in_model_fraction", double(in_model) / a.candidates}});
   }
   nlohmann::json runs = nlohmann::json::array();
   if (!a.skip_runs) {
@@ -82,15 +86,24 @@ void RunBench(const BenchArgs& a) {
                 a.run_cycles, problem.name().c_str());
     for (int threads : a.run_threads) {
       std::unique_ptr<BatchEvaluator> ev;
-      if (threads > 1) ev = std::make_unique<ThreadPoolEvaluator>(threads);
-      else ev = std::make_unique<SerialEvaluator>();
+      if (threads > 1)
+        ev = std::make_unique<ThreadPoolEvaluator>(threads);
+      else
+        ev = std::make_unique<SerialEvaluator>();
       auto opt = MakeOptimizer("mabc", preset.settings, problem, 1);
       const RunResult r = Minimize(*opt, problem, *ev, Budget::Cycles(a.run_cycles), 1);
-      std::printf("  %d thread%s: %.2f s wall, %lld evaluations, %.0f evals/s, best J %.6g, T %.2f s, feasible %s, error %.1f m\n",
-                  threads, threads == 1 ? " " : "s", r.wall_s, r.evaluations, static_cast<double>(r.evaluations) / r.wall_s,
-                  r.best.J, r.best.T, r.best.feasible() ? "yes" : "no", r.best.formation_error_m);
-      runs.push_back({{"threads", threads}, {"wall_s", r.wall_s}, {"evaluations", r.evaluations},
-                      {"cycles", r.cycles}, {"best_J", r.best.J}, {"feasible", r.best.feasible()},
+      std::printf(
+          "  %d thread%s: %.2f s wall, %lld evaluations, %.0f evals/s, best J %.6g, T %.2f s, "
+          "feasible %s, error %.1f m\n",
+          threads, threads == 1 ? " " : "s", r.wall_s, r.evaluations,
+          static_cast<double>(r.evaluations) / r.wall_s, r.best.J, r.best.T,
+          r.best.feasible() ? "yes" : "no", r.best.formation_error_m);
+      runs.push_back({{"threads", threads},
+                      {"wall_s", r.wall_s},
+                      {"evaluations", r.evaluations},
+                      {"cycles", r.cycles},
+                      {"best_J", r.best.J},
+                      {"feasible", r.best.feasible()},
                       {"formation_error_m", r.best.formation_error_m}});
     }
   }
@@ -105,7 +118,8 @@ void RunBench(const BenchArgs& a) {
 void AddBenchCommand(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   auto* cmd = app.add_subcommand("bench", "Measure the evaluation kernel and a paper-budget run");
-  cmd->add_option("--scenario", args->scenarios, "Scenario files to time (the first is used for the runs)")
+  cmd->add_option("--scenario", args->scenarios,
+                  "Scenario files to time (the first is used for the runs)")
       ->check(CLI::ExistingFile)
       ->capture_default_str();
   cmd->add_option("--min-time", args->min_time_s, "Seconds to time each kernel")

@@ -18,7 +18,7 @@ struct RunOptions {
   std::string preset;     // empty: the built-in paper preset
   std::uint64_t seed = 1;
   std::optional<long long> cycles, evaluations;
-  int threads = 0;        // 0: all cores
+  int threads = 0;  // 0: all cores
   std::string progress = "auto";
 
   void Register(CLI::App& cmd);

@@ -27,8 +27,10 @@ void RunFunctions(const FunctionsArgs& a) {
   const std::string name = a.run.ResolveOptimizer(preset);
   const int threads = a.run.ResolveThreads();
   std::unique_ptr<BatchEvaluator> evaluator;
-  if (threads > 1) evaluator = std::make_unique<ThreadPoolEvaluator>(threads);
-  else evaluator = std::make_unique<SerialEvaluator>();
+  if (threads > 1)
+    evaluator = std::make_unique<ThreadPoolEvaluator>(threads);
+  else
+    evaluator = std::make_unique<SerialEvaluator>();
 
   nlohmann::json runs = nlohmann::json::array();
   double sum = 0, sum2 = 0;
@@ -39,21 +41,29 @@ void RunFunctions(const FunctionsArgs& a) {
     const RunResult r = Minimize(*opt, problem, *evaluator, budget, seed);
     sum += r.best.J;
     sum2 += r.best.J * r.best.J;
-    runs.push_back({{"seed", seed}, {"best_J", r.best.J}, {"evaluations", r.evaluations},
-                    {"cycles", r.cycles}, {"wall_s", r.wall_s},
+    runs.push_back({{"seed", seed},
+                    {"best_J", r.best.J},
+                    {"evaluations", r.evaluations},
+                    {"cycles", r.cycles},
+                    {"wall_s", r.wall_s},
                     {"convergence", app::TraceToJson(r.trace)}});
     bar.Update(k + 1, "best " + std::to_string(r.best.J));
   }
   bar.Finish();
   const double mean = sum / a.runs;
-  const double sd = a.runs > 1 ? std::sqrt(std::max(0.0, (sum2 - a.runs * mean * mean) / (a.runs - 1))) : 0;
+  const double sd =
+      a.runs > 1 ? std::sqrt(std::max(0.0, (sum2 - a.runs * mean * mean) / (a.runs - 1))) : 0;
   std::printf("%s on %s (D = %d, optimum %.6g): best J mean %.6g, std %.6g over %d run%s\n",
               name.c_str(), problem.name().c_str(), a.dimension, problem.optimum(), mean, sd,
               a.runs, a.runs == 1 ? "" : "s");
   if (!a.output.empty()) {
-    app::WriteJsonFile(a.output, {{"function", problem.name()}, {"dimension", a.dimension},
-                                  {"optimizer", name}, {"optimum", problem.optimum()},
-                                  {"mean", mean}, {"std", sd}, {"runs", runs}});
+    app::WriteJsonFile(a.output, {{"function", problem.name()},
+                                  {"dimension", a.dimension},
+                                  {"optimizer", name},
+                                  {"optimum", problem.optimum()},
+                                  {"mean", mean},
+                                  {"std", sd},
+                                  {"runs", runs}});
     std::printf("wrote %s\n", a.output.c_str());
   }
 }
@@ -66,7 +76,9 @@ void AddFunctionsCommand(CLI::App& app) {
   cmd->add_option("--function", args->function, "sphere, rosenbrock, ackley or schwefel")
       ->required()
       ->check(CLI::IsMember({"sphere", "rosenbrock", "ackley", "schwefel"}));
-  cmd->add_option("--dim", args->dimension, "Dimension")->check(CLI::Range(2, 100000))->capture_default_str();
+  cmd->add_option("--dim", args->dimension, "Dimension")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
   cmd->add_option("--runs", args->runs, "Independent runs (seeds seed, seed+1, ...)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

@@ -41,23 +41,26 @@ void RunPlan(const PlanArgs& a) {
 
   app::ProgressBar bar(name, static_cast<double>(budget.amount), a.run.progress);
   const bool by_cycles = budget.kind == Budget::Kind::kCycles;
-  const RunResult r = Minimize(*opt, problem, *evaluator, budget, a.run.seed, [&](const TracePoint& p) {
-    bar.Update(by_cycles ? p.cycle : static_cast<double>(p.evaluations),
-               "cycle " + std::to_string(p.cycle) + "  J " + Fmt("%.6g", p.best.J) + "  T " +
-                   Fmt("%.1f", p.best.T) + " s");
-  });
+  const RunResult r =
+      Minimize(*opt, problem, *evaluator, budget, a.run.seed, [&](const TracePoint& p) {
+        bar.Update(by_cycles ? p.cycle : static_cast<double>(p.evaluations),
+                   "cycle " + std::to_string(p.cycle) + "  J " + Fmt("%.6g", p.best.J) + "  T " +
+                       Fmt("%.1f", p.best.T) + " s");
+      });
   bar.Finish();
 
   const Objective& o = r.best;
   std::printf("scenario %s (%d UAVs, D = %d), optimizer %s, seed %llu\n", scenario.name.c_str(),
               scenario.num_uavs(), problem.dimension(), name.c_str(),
               static_cast<unsigned long long>(a.run.seed));
-  std::printf("T = %.3f s   J = %.6g   J1 = %.6g   J2 = %.6g   J3 = %.6g\n", o.T, o.J, o.J1, o.J2, o.J3);
+  std::printf("T = %.3f s   J = %.6g   J1 = %.6g   J2 = %.6g   J3 = %.6g\n", o.T, o.J, o.J1, o.J2,
+              o.J3);
   std::printf("feasible: %s (J1 = J2 = 0 and inside the model: %s)\n", o.feasible() ? "yes" : "no",
               o.in_model ? "yes" : "no");
   std::printf("terminal formation error: %.3f m (worst UAV)\n", o.formation_error_m);
   std::printf("evaluations: %lld in %d cycles, %.2f s, %.0f evals/s, %d thread%s\n", r.evaluations,
-              r.cycles, r.wall_s, r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0.0, threads,
+              r.cycles, r.wall_s,
+              r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0.0, threads,
               threads == 1 ? "" : "s");
   if (!a.output.empty()) {
     app::WriteJsonFile(a.output, app::PlanToJson(problem, r, {a.scenario, budget, threads}));
@@ -92,9 +95,13 @@ void AddPlanCommand(CLI::App& app) {
 
 void AddEvaluateCommand(CLI::App& app) {
   auto args = std::make_shared<EvaluateArgs>();
-  auto* cmd = app.add_subcommand("evaluate", "Evaluate a plan's decision vector; print its objective as JSON");
-  cmd->add_option("--scenario", args->scenario, "Scenario YAML")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--candidate", args->candidate, "JSON file holding `decision_vector` (e.g. a plan)")
+  auto* cmd = app.add_subcommand("evaluate",
+                                 "Evaluate a plan's decision vector; print its objective as JSON");
+  cmd->add_option("--scenario", args->scenario, "Scenario YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--candidate", args->candidate,
+                  "JSON file holding `decision_vector` (e.g. a plan)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->callback([args] { RunEvaluate(*args); });

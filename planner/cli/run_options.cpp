@@ -26,7 +26,8 @@ void FitGaHorizon(OptimizerSettings& s, const Budget& budget) {
 void RunOptions::Register(CLI::App& cmd) {
   std::string names;
   for (const auto& n : OptimizerNames()) names += (names.empty() ? "" : ", ") + n;
-  cmd.add_option("--optimizer", optimizer, "Optimiser: " + names + " (default: the preset's, mabc)");
+  cmd.add_option("--optimizer", optimizer,
+                 "Optimiser: " + names + " (default: the preset's, mabc)");
   cmd.add_option("--preset", preset, "Optimiser preset YAML (default: the paper's, built in)")
       ->check(CLI::ExistingFile);
   cmd.add_option("--seed", seed, "Random seed")->capture_default_str();

@@ -8,7 +8,8 @@ namespace {
 
 int Count(detail::YamlReader& r, const std::string& key) {
   const long long v = r.Int(key);
-  if (v < 1 || v > 100000000) r.Fail(key, "= " + std::to_string(v) + ": must lie in [1, 100000000]");
+  if (v < 1 || v > 100000000)
+    r.Fail(key, "= " + std::to_string(v) + ": must lie in [1, 100000000]");
   return static_cast<int>(v);
 }
 
@@ -24,7 +25,8 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   if (p.cycles.has_value() == p.evaluations.has_value()) {
     r.Fail("budget", "must give exactly one of cycles or evaluations");
   }
-  if (p.cycles && *p.cycles < 0) budget.Fail("cycles", "= " + std::to_string(*p.cycles) + ": must be >= 0");
+  if (p.cycles && *p.cycles < 0)
+    budget.Fail("cycles", "= " + std::to_string(*p.cycles) + ": must be >= 0");
   if (p.evaluations && *p.evaluations < 1) {
     budget.Fail("evaluations", "= " + std::to_string(*p.evaluations) + ": must be >= 1");
   }
@@ -43,7 +45,9 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
         rate = std::stod(v, &used);
         if (used != v.size()) throw std::invalid_argument(v);
       } catch (const std::exception&) {
-        a.Fail(key, "= '" + v + "': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for mr_min, 2/D for mr_max)");
+        a.Fail(key, "= '" + v +
+                        "': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for mr_min, 2/D for "
+                        "mr_max)");
       }
     }
     (std::string(key) == "mr_min" ? s.abc.mr_min : s.abc.mr_max) = rate;
@@ -84,7 +88,9 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   }
   bool known = false;
   for (const auto& n : OptimizerNames()) known = known || n == p.default_optimizer;
-  if (!known) src.Fail(src.LineOf("optimizer"), "optimizer = '" + p.default_optimizer + "': not a known optimizer");
+  if (!known)
+    src.Fail(src.LineOf("optimizer"),
+             "optimizer = '" + p.default_optimizer + "': not a known optimizer");
   return p;
 }
 

@@ -64,7 +64,8 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
     s.uavs.push_back(spec);
   }
   if (s.centre_index < 0) {
-    r.Fail("centre_uav", "= " + std::to_string(centre_id) + ": must be the id of one of the UAVs in uavs");
+    r.Fail("centre_uav",
+           "= " + std::to_string(centre_id) + ": must be the id of one of the UAVs in uavs");
   }
 
   auto target = r.Map("target");
@@ -99,9 +100,12 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   lim.Finish();
   auto np = o.Map("nonphysical");
   const std::string mode = np.Str("mode");
-  if (mode == "flat") s.objective.nonphysical_mode = NonphysicalMode::kFlat;
-  else if (mode == "graded") s.objective.nonphysical_mode = NonphysicalMode::kGraded;
-  else np.Fail("mode", "= '" + mode + "': must be flat or graded");
+  if (mode == "flat")
+    s.objective.nonphysical_mode = NonphysicalMode::kFlat;
+  else if (mode == "graded")
+    s.objective.nonphysical_mode = NonphysicalMode::kGraded;
+  else
+    np.Fail("mode", "= '" + mode + "': must be flat or graded");
   s.objective.nonphysical_penalty = np.Real("penalty");
   np.Finish();
   o.Finish();
@@ -130,7 +134,9 @@ Scenario LoadScenarioString(const std::string& yaml, const std::string& source_n
   return Parse(detail::ParseYaml(yaml, src), src);
 }
 
-Scenario LoadScenarioFile(const std::string& path) { return LoadScenarioString(ReadFile(path), path); }
+Scenario LoadScenarioFile(const std::string& path) {
+  return LoadScenarioString(ReadFile(path), path);
+}
 
 // Shared with optimizer_yaml.cpp.
 std::string ReadConfigFile(const std::string& path) { return ReadFile(path); }

@@ -59,8 +59,8 @@ YAML::Node YamlReader::Get(const std::string& key) {
   used_.push_back(key);
   YAML::Node n = node_[key];
   if (!n) {
-    source_->Fail(line(), Field(key) + " is missing: it is required" +
-                              (path_.empty() ? "" : " in " + path_));
+    source_->Fail(
+        line(), Field(key) + " is missing: it is required" + (path_.empty() ? "" : " in " + path_));
   }
   source_->lines[Field(key)] = n.Mark().line + 1;
   return n;
@@ -71,7 +71,8 @@ double YamlReader::ToReal(const YAML::Node& n, const std::string& field) const {
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) {
     source_->Fail(n.Mark().line + 1, field + " = " + Show(n) + ": must be a number");
   }
-  if (!std::isfinite(v)) source_->Fail(n.Mark().line + 1, field + " = " + Show(n) + ": must be finite");
+  if (!std::isfinite(v))
+    source_->Fail(n.Mark().line + 1, field + " = " + Show(n) + ": must be finite");
   return v;
 }
 
@@ -97,7 +98,8 @@ bool YamlReader::Bool(const std::string& key) {
 
 std::string YamlReader::Str(const std::string& key) {
   YAML::Node n = Get(key);
-  if (!n.IsScalar()) source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a string");
+  if (!n.IsScalar())
+    source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a string");
   return n.Scalar();
 }
 
@@ -113,7 +115,8 @@ std::vector<double> YamlReader::Reals(const std::string& key, std::size_t count)
   return RealsAt(Get(key), key, count);
 }
 
-std::vector<double> YamlReader::RealsAt(const YAML::Node& n, const std::string& key, std::size_t count) {
+std::vector<double> YamlReader::RealsAt(const YAML::Node& n, const std::string& key,
+                                        std::size_t count) {
   source_->lines[Field(key)] = n.Mark().line + 1;
   if (!n.IsSequence() || n.size() != count) {
     source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a list of " +
@@ -128,17 +131,20 @@ std::vector<double> YamlReader::RealsAt(const YAML::Node& n, const std::string& 
 
 YamlReader YamlReader::Map(const std::string& key) {
   YAML::Node n = Get(key);
-  if (!n.IsMap()) source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a mapping");
+  if (!n.IsMap())
+    source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a mapping");
   return YamlReader(n, Field(key), source_);
 }
 
 std::vector<YamlReader> YamlReader::SeqOfMaps(const std::string& key) {
   YAML::Node n = Get(key);
-  if (!n.IsSequence()) source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a list");
+  if (!n.IsSequence())
+    source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be a list");
   std::vector<YamlReader> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string f = Field(key) + "[" + std::to_string(i) + "]";
-    if (!n[i].IsMap()) source_->Fail(n[i].Mark().line + 1, f + " = " + Show(n[i]) + ": must be a mapping");
+    if (!n[i].IsMap())
+      source_->Fail(n[i].Mark().line + 1, f + " = " + Show(n[i]) + ": must be a mapping");
     out.emplace_back(n[i], f, source_);
   }
   return out;
@@ -148,9 +154,9 @@ void YamlReader::Finish() const {
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.Scalar();
     if (std::find(used_.begin(), used_.end(), key) == used_.end()) {
-      source_->Fail(it->first.Mark().line + 1,
-                    Field(key) + " is not a known key" + (path_.empty() ? "" : " of " + path_) +
-                        " (see docs/configuration.md)");
+      source_->Fail(it->first.Mark().line + 1, Field(key) + " is not a known key" +
+                                                   (path_.empty() ? "" : " of " + path_) +
+                                                   " (see docs/configuration.md)");
     }
   }
 }

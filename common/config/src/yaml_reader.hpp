@@ -44,7 +44,9 @@ class YamlReader {
   void Finish() const;
 
   const std::string& path() const { return path_; }
-  std::string Field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string Field(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   int line() const;
   [[noreturn]] void Fail(const std::string& key, const std::string& message) const;
 

@@ -86,10 +86,10 @@ struct PsoSettings {
 struct GaSettings {
   int population = 300;
   double p_crossover = 0.9;
-  double p_mutation = 0.05;  // per gene
-  double beta = 0.2;         // BLX-beta blend range
-  double rho = 1.0;          // non-uniform mutation exponent
-  int expected_cycles = 600; // horizon of the non-uniform mutation's decay
+  double p_mutation = 0.05;   // per gene
+  double beta = 0.2;          // BLX-beta blend range
+  double rho = 1.0;           // non-uniform mutation exponent
+  int expected_cycles = 600;  // horizon of the non-uniform mutation's decay
 };
 
 // HPSOGA read as PSO with breeding (Lovbjerg, Rasmussen & Krink 2001, the scheme Duan et
@@ -103,7 +103,7 @@ struct HpsogaSettings {
 };
 
 struct OptimizerSettings {
-  AbcSettings abc;   // used by "abc" (forced modified = false) and "mabc"
+  AbcSettings abc;  // used by "abc" (forced modified = false) and "mabc"
   PsoSettings pso;
   GaSettings ga;
   HpsogaSettings hpsoga;

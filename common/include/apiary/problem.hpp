@@ -11,11 +11,11 @@ namespace apiary {
 // One evaluation's result. For the formation problem every part is filled; a benchmark
 // function fills J only. Every value is finite for any candidate inside the bounds.
 struct Objective {
-  double J = 0;   // the objective minimised (Eq. 22)
-  double J1 = 0;  // collision penalty integral (length_unit * s)
-  double J2 = 0;  // communication penalty integral (length_unit * s)
-  double J3 = 0;  // terminal formation error (length_unit^2)
-  double T = 0;   // manoeuvre time n_p * dt_p (s)
+  double J = 0;                  // the objective minimised (Eq. 22)
+  double J1 = 0;                 // collision penalty integral (length_unit * s)
+  double J2 = 0;                 // communication penalty integral (length_unit * s)
+  double J3 = 0;                 // terminal formation error (length_unit^2)
+  double T = 0;                  // manoeuvre time n_p * dt_p (s)
   bool in_model = true;          // the rollout never left the model limits
   double time_in_model_s = 0;    // how long it stayed inside them
   double formation_error_m = 0;  // max over UAVs of the terminal position error (m)

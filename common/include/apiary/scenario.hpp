@@ -27,17 +27,17 @@ class ValidationError : public std::invalid_argument {
 };
 
 struct UavSpec {
-  int id = 0;                              // user-facing id (>= 1), unique
-  UavState initial;                        // state at t = 0
-  std::array<double, 3> target_offset_m{}; // target position relative to the centre UAV
+  int id = 0;                               // user-facing id (>= 1), unique
+  UavState initial;                         // state at t = 0
+  std::array<double, 3> target_offset_m{};  // target position relative to the centre UAV
 };
 
 // Control parameterisation and time discretisation (Eqs. 18-21).
 struct CptdSettings {
-  int segments = 5;        // n_p: piecewise-constant segments per UAV
-  double dt_min_s = 1.0;   // bounds of the segment length dt_p
+  int segments = 5;       // n_p: piecewise-constant segments per UAV
+  double dt_min_s = 1.0;  // bounds of the segment length dt_p
   double dt_max_s = 100.0;
-  int substeps = 20;       // fixed RK4 steps per segment
+  int substeps = 20;  // fixed RK4 steps per segment
 };
 
 // Where the model stops being trusted: it divides by v and cos(gamma).

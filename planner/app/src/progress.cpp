@@ -9,10 +9,14 @@ namespace apiary::app {
 
 ProgressBar::ProgressBar(std::string label, double total, const std::string& mode)
     : label_(std::move(label)), total_(total > 0 ? total : 1) {
-  if (mode == "auto") enabled_ = isatty(fileno(stderr)) != 0;
-  else if (mode == "always") enabled_ = true;
-  else if (mode == "never") enabled_ = false;
-  else throw std::invalid_argument("--progress = '" + mode + "': must be auto, always or never");
+  if (mode == "auto")
+    enabled_ = isatty(fileno(stderr)) != 0;
+  else if (mode == "always")
+    enabled_ = true;
+  else if (mode == "never")
+    enabled_ = false;
+  else
+    throw std::invalid_argument("--progress = '" + mode + "': must be auto, always or never");
   start_ = last_ = std::chrono::steady_clock::now();
 }
 

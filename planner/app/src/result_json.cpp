@@ -33,8 +33,9 @@ json TraceToJson(const std::vector<TracePoint>& trace) {
     J3.push_back(p.best.J3);
     T.push_back(p.best.T);
   }
-  return json{{"cycle", cycles}, {"evaluations", evals}, {"J", J}, {"J1", J1},
-              {"J2", J2},        {"J3", J3},             {"T", T}};
+  return json{
+      {"cycle", cycles}, {"evaluations", evals}, {"J", J}, {"J1", J1}, {"J2", J2}, {"J3", J3},
+      {"T", T}};
 }
 
 json PlanToJson(const FormationProblem& problem, const RunResult& run, const PlanMetadata& meta) {
@@ -69,8 +70,12 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
     }
     trajectories.push_back({{"uav", sc.uavs[i].id},
                             {"t_s", traj.time_s},
-                            {"x_m", x}, {"y_m", y}, {"z_m", z},
-                            {"v_mps", v}, {"gamma_rad", g}, {"chi_rad", c}});
+                            {"x_m", x},
+                            {"y_m", y},
+                            {"z_m", z},
+                            {"v_mps", v},
+                            {"gamma_rad", g},
+                            {"chi_rad", c}});
   }
   json uav_ids = json::array();
   for (const auto& u : sc.uavs) uav_ids.push_back(u.id);
@@ -120,7 +125,11 @@ Eigen::VectorXd DecisionVectorFromJson(const json& doc, const Problem& problem,
     if (!v[j].is_number()) fail(at + " = " + v[j].dump() + ": must be a number");
     x[j] = v[j].get<double>();
     if (!std::isfinite(x[j])) {
-      fail(at + " = " + (std::isnan(x[j]) ? "nan" : x[j] > 0 ? "inf" : "-inf") + ": must be finite");
+      fail(at + " = " +
+           (std::isnan(x[j]) ? "nan"
+            : x[j] > 0       ? "inf"
+                             : "-inf") +
+           ": must be finite");
     }
     if (x[j] < problem.lower()[j] || x[j] > problem.upper()[j]) {
       fail(at + " = " + v[j].dump() + ": must lie in [" + json(problem.lower()[j]).dump() + ", " +
