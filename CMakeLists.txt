@@ -22,6 +22,9 @@ find_package(yaml-cpp 0.7 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 add_library(apiary_warnings INTERFACE)
 target_compile_options(apiary_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -29,6 +32,7 @@ target_compile_options(apiary_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 
 add_subdirectory(common)
 add_subdirectory(planner)
+add_subdirectory(agent)
 
 if(APIARY_BUILD_TESTS)
   enable_testing()

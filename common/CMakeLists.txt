@@ -16,3 +16,4 @@ target_include_directories(apiary_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(apiary_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE apiary_warnings)
 
 add_subdirectory(config)
+add_subdirectory(dds)

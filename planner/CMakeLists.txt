@@ -1,9 +1,16 @@
 # Application layer: JSON results, progress, the offline `apiary` command.
-add_library(apiary_app app/src/result_json.cpp app/src/progress.cpp)
+add_library(apiary_app app/src/result_json.cpp app/src/progress.cpp app/src/run_options.cpp)
 target_include_directories(apiary_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
-target_link_libraries(apiary_app PUBLIC apiary_core apiary_config nlohmann_json::nlohmann_json
+target_link_libraries(apiary_app PUBLIC apiary_core apiary_config nlohmann_json::nlohmann_json CLI11::CLI11
                       PRIVATE apiary_warnings)
 
 add_executable(apiary cli/main.cpp cli/plan_command.cpp cli/functions_command.cpp
-               cli/bench_command.cpp cli/run_options.cpp)
+               cli/bench_command.cpp)
 target_link_libraries(apiary PRIVATE apiary_app CLI11::CLI11 apiary_warnings)
+
+# The DDS service processes.
+add_executable(apiary-worker service/worker_main.cpp)
+target_link_libraries(apiary-worker PRIVATE apiary_dds CLI11::CLI11 apiary_warnings)
+
+add_executable(apiary-planner service/planner_main.cpp)
+target_link_libraries(apiary-planner PRIVATE apiary_dds apiary_app CLI11::CLI11 apiary_warnings)

@@ -7,32 +7,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "apiary/config.hpp"
-#include "apiary/optimizer.hpp"
+#include "apiary/app/run_options.hpp"
 
 namespace apiary::cli {
 
-// Options shared by every subcommand that runs an optimiser.
-struct RunOptions {
-  std::string optimizer;  // empty: the preset's
-  std::string preset;     // empty: the built-in paper preset
-  std::uint64_t seed = 1;
-  std::optional<long long> cycles, evaluations;
-  int threads = 0;  // 0: all cores
-  std::string progress = "auto";
-
-  void Register(CLI::App& cmd);
-  // The preset with command-line overrides applied; the budget; the optimiser's name.
-  OptimizerPreset ResolvePreset() const;
-  Budget ResolveBudget(const OptimizerPreset& p) const;
-  std::string ResolveOptimizer(const OptimizerPreset& p) const;
-  int ResolveThreads() const;
-};
-
-// The paper's parameters as built into the binary (identical to config/optimizers/paper.yaml).
-OptimizerPreset PaperPreset();
-// Sets the horizon of the GA's non-uniform mutation from the budget.
-void FitGaHorizon(OptimizerSettings& s, const Budget& budget);
+using app::FitGaHorizon;
+using app::PaperPreset;
+using app::RunOptions;
 
 void AddPlanCommand(CLI::App& app);
 void AddEvaluateCommand(CLI::App& app);

@@ -1,9 +1,9 @@
 #include <algorithm>
 #include <thread>
 
-#include "commands.hpp"
+#include "apiary/app/run_options.hpp"
 
-namespace apiary::cli {
+namespace apiary::app {
 
 OptimizerPreset PaperPreset() {
   OptimizerPreset p;
@@ -71,4 +71,4 @@ int RunOptions::ResolveThreads() const {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-}  // namespace apiary::cli
+}  // namespace apiary::app

@@ -1,0 +1,66 @@
+// IDL <-> core conversions and the validation of every sample that comes from outside.
+//
+// Check* functions return an empty string for a valid sample, else one line naming the
+// field, the value and the rule. They never throw.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "apiary/formation_problem.hpp"
+#include "apiary/problem.hpp"
+#include "apiary/scenario.hpp"
+#include "apiary_msgs.h"
+
+namespace apiary::dds {
+
+namespace msg = apiary_msgs::msg::dds_;
+
+// ---- Problem ----
+msg::EvalProblem_ ProblemToMsg(const Scenario& s, std::uint32_t job_id);
+// Rebuilds the scenario; throws ValidationError / std::invalid_argument if it is not valid.
+Scenario ProblemFromMsg(const msg::EvalProblem_& m);
+
+// ---- Batches and results ----
+std::string CheckBatch(const msg::EvalBatch_& b, std::uint32_t job_id, int dimension);
+void FillResult(msg::EvalResult_& r, const std::vector<Objective>& objectives);
+std::string CheckResult(const msg::EvalResult_& r);
+Objective ResultAt(const msg::EvalResult_& r, int k);
+
+// ---- States ----
+msg::UavState_ StateToMsg(int uav_id, std::uint64_t seq, double sim_time_s, const UavState& s,
+                          std::uint32_t plan_id, std::uint8_t phase);
+UavState StateFromMsg(const msg::UavState_& m);
+std::string CheckState(const msg::UavState_& m);
+
+// ---- Plans ----
+struct PlanContext {
+  std::uint32_t job_id = 0, plan_id = 0;
+  double start_sim_time_s = 0, start_unix_time_s = 0, time_scale = 1;
+};
+// The plan message for UAV index `uav` of a decision vector.
+msg::ControlPlan_ PlanToMsg(const FormationProblem& p, const Eigen::VectorXd& x, int uav,
+                            const Trajectory& predicted, const PlanContext& ctx);
+// Checks a plan against the agent's own scenario (segment count, bounds, finiteness).
+std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id);
+
+// Report kinds (AgentReport_.kind).
+enum ReportKind : std::uint8_t {
+  kPlanAccepted = 0,
+  kPlanRejected = 1,
+  kSafeBreach = 2,
+  kCommBreach = 3,
+  kArrived = 4,
+};
+// Planner phases (PlannerStatus_.phase).
+enum PlannerPhase : std::uint8_t {
+  kIdle = 0,
+  kWaitingForStates = 1,
+  kOptimising = 2,
+  kDone = 3,
+  kFailed = 4,
+};
+// Agent phases (UavState_.phase).
+enum AgentPhase : std::uint8_t { kHolding = 0, kFlying = 1, kArrivedPhase = 2 };
+
+}  // namespace apiary::dds

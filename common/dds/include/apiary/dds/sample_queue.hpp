@@ -1,0 +1,64 @@
+// A reader listener that takes every valid sample into a thread-safe queue, and counts
+// the matched writers. The application thread pops samples; DDS threads only push.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <mutex>
+#include <optional>
+
+namespace apiary::dds {
+
+template <class T>
+class SampleQueue : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  explicit SampleQueue(std::size_t capacity = 100000) : capacity_(capacity) {}
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (queue_.size() >= capacity_) {
+        queue_.pop_front();  // never grow without bound; counted as dropped
+        ++dropped_;
+      }
+      queue_.push_back(sample);
+      cv_.notify_all();
+    }
+  }
+  void on_subscription_matched(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+    matched_ = s.current_count;
+  }
+
+  // The next sample, waiting at most `timeout`.
+  std::optional<T> Pop(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!cv_.wait_for(lock, timeout, [&] { return !queue_.empty(); })) return std::nullopt;
+    T s = std::move(queue_.front());
+    queue_.pop_front();
+    return s;
+  }
+  std::optional<T> TryPop() { return Pop(std::chrono::milliseconds(0)); }
+  int matched() const { return matched_; }
+  long dropped() const { return dropped_; }
+
+ private:
+  std::size_t capacity_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<T> queue_;
+  std::atomic<int> matched_{0};
+  std::atomic<long> dropped_{0};
+};
+
+}  // namespace apiary::dds

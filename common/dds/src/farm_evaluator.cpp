@@ -1,0 +1,230 @@
+#include "apiary/dds/farm_evaluator.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <thread>
+
+#include "apiary/dds/topics.hpp"
+#include "apiary_msgsPubSubTypes.h"
+
+namespace apiary::dds {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+FarmEvaluator::FarmEvaluator(Node& node, const FarmOptions& options)
+    : node_(node), options_(options) {
+  if (options_.chunk_size < 1 || options_.max_inflight < 1 || options_.local_threads < 1) {
+    throw std::invalid_argument("farm: chunk_size, max_inflight and local_threads must be >= 1");
+  }
+  announce_reader_ =
+      node_.Reader<msg::WorkerAnnounce_PubSubType>(kAnnounceTopic, kWorkReader, &announce_);
+  result_reader_ = node_.Reader<msg::EvalResult_PubSubType>(kResultTopic, kWorkReader, &results_);
+  problem_writer_ = node_.Writer<msg::EvalProblem_PubSubType>(kProblemTopic, kProblemWriter);
+  if (options_.local_threads > 1)
+    local_ = std::make_unique<ThreadPoolEvaluator>(options_.local_threads);
+  else
+    local_ = std::make_unique<SerialEvaluator>();
+}
+
+FarmEvaluator::~FarmEvaluator() {
+  node_.DeleteReader(announce_reader_);
+  node_.DeleteReader(result_reader_);
+}
+
+void FarmEvaluator::SetProblem(const Scenario& scenario, std::uint32_t job_id) {
+  job_id_ = job_id;
+  msg::EvalProblem_ m = ProblemToMsg(scenario, job_id);
+  if (!problem_writer_->write(&m)) throw DdsError("cannot write the evaluation problem");
+}
+
+bool FarmEvaluator::Ready(const Worker& w) const {
+  if (!w.alive || w.job_id != job_id_ || !w.writer) return false;
+  eprosima::fastdds::dds::PublicationMatchedStatus status;
+  w.writer->get_publication_matched_status(status);
+  return status.current_count > 0;
+}
+
+void FarmEvaluator::Poll() {
+  const auto now = Clock::now();
+  while (auto a = announce_.TryPop()) {
+    if (!IsValidWorkerName(a->worker())) {
+      ++stats_.rejected;
+      std::fprintf(
+          stderr,
+          "planner: rejected a worker announcement: worker = '%s': must be 1-64 of [A-Za-z0-9_-]\n",
+          a->worker().c_str());
+      continue;
+    }
+    Worker& w = workers_[a->worker()];
+    if (!w.writer) {
+      w.writer = node_.Writer<msg::EvalBatch_PubSubType>(BatchTopic(a->worker()), kWorkWriter);
+    }
+    w.last_seen = now;
+    w.job_id = a->job_id();
+    w.alive = a->state() == 0;
+  }
+  for (auto& [name, w] : workers_) {
+    if (w.alive && now - w.last_seen > std::chrono::duration<double>(options_.worker_timeout_s)) {
+      w.alive = false;
+      std::fprintf(stderr, "planner: worker '%s' silent for %.1f s: taken out of the pool\n",
+                   name.c_str(), options_.worker_timeout_s);
+    }
+  }
+}
+
+int FarmEvaluator::ready_workers() {
+  Poll();
+  int n = 0;
+  for (auto& [name, w] : workers_) n += Ready(w) ? 1 : 0;
+  return n;
+}
+
+int FarmEvaluator::WaitForWorkers(int n, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  int have = ready_workers();
+  while (have < n && Clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+    have = ready_workers();
+  }
+  return have;
+}
+
+void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
+                             std::vector<Objective>& out) {
+  const int m = static_cast<int>(X.cols());
+  const int dim = static_cast<int>(X.rows());
+  out.assign(m, Objective{});
+  struct Chunk {
+    int first = 0, count = 0;
+    std::uint64_t batch_id = 0;
+    std::string worker;  // empty: not assigned
+    Clock::time_point sent;
+    bool done = false;
+  };
+  std::vector<Chunk> chunks;
+  for (int first = 0; first < m; first += options_.chunk_size) {
+    Chunk c;
+    c.first = first;
+    c.count = std::min(options_.chunk_size, m - first);
+    chunks.push_back(c);
+  }
+  std::map<std::uint64_t, int> by_batch;  // batch id -> chunk index (every id ever sent)
+  int remaining = static_cast<int>(chunks.size());
+  auto no_worker_since = Clock::now();
+
+  while (remaining > 0) {
+    Poll();
+    const auto now = Clock::now();
+    // Reassign chunks whose worker died or that timed out.
+    for (auto& c : chunks) {
+      if (c.done || c.worker.empty()) continue;
+      Worker& w = workers_[c.worker];
+      const bool late = now - c.sent > std::chrono::duration<double>(options_.chunk_timeout_s);
+      if (!Ready(w) || late) {
+        if (late) {
+          std::fprintf(stderr,
+                       "planner: worker '%s' did not answer batch %llu in %.1f s: re-sending\n",
+                       c.worker.c_str(), static_cast<unsigned long long>(c.batch_id),
+                       options_.chunk_timeout_s);
+          w.alive = false;  // a worker that misses a deadline is not trusted with more
+        }
+        w.inflight = std::max(0, w.inflight - 1);
+        c.worker.clear();
+        ++stats_.chunks_resent;
+      }
+    }
+    // Assign unassigned chunks to the least-loaded ready workers.
+    bool any_ready = false;
+    for (auto& c : chunks) {
+      if (c.done || !c.worker.empty()) continue;
+      Worker* best = nullptr;
+      std::string best_name;
+      for (auto& [name, w] : workers_) {
+        if (!Ready(w)) continue;
+        any_ready = true;
+        if (w.inflight < options_.max_inflight && (!best || w.inflight < best->inflight)) {
+          best = &w;
+          best_name = name;
+        }
+      }
+      if (!best) break;
+      msg::EvalBatch_ b;
+      b.job_id(job_id_);
+      b.batch_id(next_batch_id_++);
+      b.first_index(static_cast<std::uint32_t>(c.first));
+      b.count(static_cast<std::uint32_t>(c.count));
+      b.dimension(static_cast<std::uint32_t>(dim));
+      b.candidates().assign(X.col(c.first).data(),
+                            X.col(c.first).data() + static_cast<std::size_t>(c.count) * dim);
+      if (!best->writer->write(&b)) {
+        best->alive = false;
+        continue;
+      }
+      c.batch_id = b.batch_id();
+      c.worker = best_name;
+      c.sent = now;
+      ++best->inflight;
+      by_batch[c.batch_id] = static_cast<int>(&c - chunks.data());
+      ++stats_.chunks_sent;
+      stats_.workers_used.insert(best_name);
+    }
+    if (any_ready) no_worker_since = now;
+    for (auto& [name, w] : workers_) any_ready = any_ready || Ready(w);
+    // No worker at all: evaluate here, or wait.
+    if (!any_ready) {
+      if (options_.fallback == FarmOptions::Fallback::kLocal) {
+        for (auto& c : chunks) {
+          if (c.done || !c.worker.empty()) continue;
+          std::vector<Objective> part;
+          local_->Evaluate(problem, X.middleCols(c.first, c.count), part);
+          std::copy(part.begin(), part.end(), out.begin() + c.first);
+          c.done = true;
+          --remaining;
+          ++stats_.chunks_local;
+        }
+        if (remaining == 0) break;
+      } else if (now - no_worker_since >
+                 std::chrono::duration<double>(options_.wait_for_workers_s)) {
+        throw DdsError("no worker holding job " + std::to_string(job_id_) + " for " +
+                       std::to_string(options_.wait_for_workers_s) + " s (workers mode: wait)");
+      }
+    }
+    // Collect replies.
+    auto r = results_.Pop(2ms);
+    while (r) {
+      auto it = by_batch.find(r->batch_id());
+      std::string problem_text =
+          r->job_id() != job_id_ ? "job_id = " + std::to_string(r->job_id()) +
+                                       ": not the current job " + std::to_string(job_id_)
+          : it == by_batch.end()
+              ? "batch_id = " + std::to_string(r->batch_id()) + ": not a batch of this job"
+              : CheckResult(*r);
+      if (problem_text.empty()) {
+        Chunk& c = chunks[it->second];
+        if (static_cast<int>(r->first_index()) != c.first ||
+            static_cast<int>(r->count()) != c.count) {
+          problem_text = "first_index/count = " + std::to_string(r->first_index()) + "/" +
+                         std::to_string(r->count()) + ": batch was " + std::to_string(c.first) +
+                         "/" + std::to_string(c.count);
+        } else if (c.done) {
+          ++stats_.duplicates;  // a re-sent chunk answered twice: the first answer stands
+        } else {
+          for (int k = 0; k < c.count; ++k) out[c.first + k] = ResultAt(*r, k);
+          c.done = true;
+          --remaining;
+          if (!c.worker.empty()) workers_[c.worker].inflight--;
+          c.worker.clear();
+        }
+      }
+      if (!problem_text.empty()) {
+        ++stats_.rejected;
+        std::fprintf(stderr, "planner: rejected a result from '%s': %s\n", r->worker().c_str(),
+                     problem_text.c_str());
+      }
+      r = results_.TryPop();
+    }
+  }
+}
+
+}  // namespace apiary::dds

@@ -1,0 +1,36 @@
+// Command-line options shared by everything that runs an optimiser (apiary, apiary-planner).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "apiary/config.hpp"
+#include "apiary/optimizer.hpp"
+
+namespace apiary::app {
+
+// Options shared by every subcommand that runs an optimiser.
+struct RunOptions {
+  std::string optimizer;  // empty: the preset's
+  std::string preset;     // empty: the built-in paper preset
+  std::uint64_t seed = 1;
+  std::optional<long long> cycles, evaluations;
+  int threads = 0;  // 0: all cores
+  std::string progress = "auto";
+
+  void Register(CLI::App& cmd);
+  // The preset with command-line overrides applied; the budget; the optimiser's name.
+  OptimizerPreset ResolvePreset() const;
+  Budget ResolveBudget(const OptimizerPreset& p) const;
+  std::string ResolveOptimizer(const OptimizerPreset& p) const;
+  int ResolveThreads() const;
+};
+
+// The paper's parameters as built into the binary (identical to config/optimizers/paper.yaml).
+OptimizerPreset PaperPreset();
+// Sets the horizon of the GA's non-uniform mutation from the budget.
+void FitGaHorizon(OptimizerSettings& s, const Budget& budget);
+
+}  // namespace apiary::app
