@@ -84,7 +84,10 @@ class Agent {
       if (flight_) {
         Fly();
         if (arrived_ && reported_arrival_ && o_.exit_after_arrival) {
-          std::this_thread::sleep_for(500ms);  // let reliable samples reach their readers
+          // Let the final state and the reports reach every reader before leaving.
+          Publish(sim_time_, held_, kArrivedPhase);
+          state_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(3, 0));
+          report_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(3, 0));
           return 0;
         }
       }

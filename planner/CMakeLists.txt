@@ -14,3 +14,11 @@ target_link_libraries(apiary-worker PRIVATE apiary_dds CLI11::CLI11 apiary_warni
 
 add_executable(apiary-planner service/planner_main.cpp)
 target_link_libraries(apiary-planner PRIVATE apiary_dds apiary_app CLI11::CLI11 apiary_warnings)
+
+add_library(apiary_process service/process.cpp)
+target_include_directories(apiary_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/service)
+target_link_libraries(apiary_process PRIVATE apiary_warnings)
+
+add_executable(apiary-demo service/demo_main.cpp)
+target_link_libraries(apiary-demo PRIVATE apiary_dds apiary_config apiary_process CLI11::CLI11 apiary_warnings)
+target_compile_definitions(apiary-demo PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -6,5 +6,5 @@ cd "$here"
 scripts/setup.sh
 build=${APIARY_BUILD_DIR:-build}
 echo "test: clang-format check"
-find common planner tests \( -name '*.cpp' -o -name '*.hpp' \) -print0 | xargs -0 clang-format --dry-run --Werror
+find common planner agent tests \( -name '*.cpp' -o -name '*.hpp' \) -print0 | xargs -0 clang-format --dry-run --Werror
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" --timeout 600

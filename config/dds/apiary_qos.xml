@@ -25,6 +25,7 @@
     <data_writer profile_name="state_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
       <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability></qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="state_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>

@@ -1,0 +1,218 @@
+// apiary-demo: the main job. Starts, on loopback and a domain of its own, one agent per UAV
+// of the scenario, the workers and the planner; the planner plans from the agents' states
+// through the worker farm; the agents fly the plan in accelerated time and report. Prints
+// a summary and exits 0 only if the planner succeeded, every agent arrived, and no agent
+// saw a breach. Every process it started is stopped before it exits.
+#include <sys/stat.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "apiary/config.hpp"
+#include "apiary/dds/convert.hpp"
+#include "apiary/dds/node.hpp"
+#include "apiary/dds/sample_queue.hpp"
+#include "apiary/dds/topics.hpp"
+#include "apiary_msgsPubSubTypes.h"
+#include "process.hpp"
+#include "signals.hpp"
+
+using namespace apiary;
+using namespace apiary::dds;
+using namespace std::chrono_literals;
+
+int main(int argc, char** argv) {
+  CLI::App app{"apiary-demo - a whole swarm on loopback: agents, workers, planner"};
+  std::string scenario_file = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml";
+  int workers = 2, domain = 42, worker_threads = 1;
+  double time_scale = 40, timeout_s = 600;
+  std::string logs = "out/demo-logs", output = "out/demo_plan.json";
+  std::vector<std::string> planner_args;
+  app.add_option("--scenario", scenario_file, "Scenario YAML")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  app.add_option("--workers", workers, "Worker processes")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
+  app.add_option("--worker-threads", worker_threads, "Threads per worker")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id for the whole swarm")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--time-scale", time_scale, "Simulated seconds per wall second")
+      ->check(CLI::Range(0.1, 10000.0))
+      ->capture_default_str();
+  app.add_option("--timeout-s", timeout_s, "Give up after this many wall seconds")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str();
+  app.add_option("--logs", logs, "Directory for the processes' logs")->capture_default_str();
+  app.add_option("--output", output, "The planner's plan file")->capture_default_str();
+  app.add_option("--planner-arg", planner_args,
+                 "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<std::unique_ptr<service::ChildProcess>> agents, farm;
+  std::unique_ptr<service::ChildProcess> planner;
+  try {
+    service::InstallStopHandlers();
+    const Scenario sc = LoadScenarioFile(scenario_file);
+    const std::string bin = service::ExecutableDir();
+    for (std::string d = logs, acc; !d.empty();) {  // mkdir -p
+      const auto cut = d.find('/');
+      acc += d.substr(0, cut);
+      mkdir(acc.c_str(), 0755);
+      if (cut == std::string::npos) break;
+      acc += '/';
+      d = d.substr(cut + 1);
+    }
+    const std::string dom = std::to_string(domain);
+    std::printf(
+        "demo: scenario %s, %d UAVs, %d worker%s, domain %d (loopback), time scale %g, logs in "
+        "%s/\n",
+        sc.name.c_str(), sc.num_uavs(), workers, workers == 1 ? "" : "s", domain, time_scale,
+        logs.c_str());
+    std::fflush(stdout);
+    // Our own participant first, so the agents' transient-local reports reach us.
+    std::map<int, std::unique_ptr<SampleQueue<msg::AgentReport_>>> reports;
+    SampleQueue<msg::PlannerStatus_> status;
+    Node node({domain, Network::kLoopback, "", "demo-monitor"});
+    for (const UavSpec& u : sc.uavs) {
+      reports[u.id] = std::make_unique<SampleQueue<msg::AgentReport_>>();
+      node.Reader<msg::AgentReport_PubSubType>(ReportTopic(u.id), kReportReader,
+                                               reports[u.id].get());
+    }
+    node.Reader<msg::PlannerStatus_PubSubType>(kStatusTopic, kLatchedReader, &status);
+
+    const std::string wall = std::to_string(static_cast<int>(timeout_s));
+    for (const UavSpec& u : sc.uavs) {
+      const std::string id = std::to_string(u.id);
+      agents.push_back(std::make_unique<service::ChildProcess>(
+          "agent " + id,
+          std::vector<std::string>{bin + "/apiary-agent", "--scenario", scenario_file, "--uav", id,
+                                   "--domain", dom, "--exit-after-arrival", "--max-wall-s", wall},
+          logs + "/agent" + id + ".log"));
+    }
+    for (int w = 1; w <= workers; ++w) {
+      const std::string name = "worker" + std::to_string(w);
+      farm.push_back(std::make_unique<service::ChildProcess>(
+          name,
+          std::vector<std::string>{bin + "/apiary-worker", "--name", name, "--domain", dom,
+                                   "--threads", std::to_string(worker_threads)},
+          logs + "/" + name + ".log"));
+    }
+    std::vector<std::string> pargs{bin + "/apiary-planner",
+                                   "--scenario",
+                                   scenario_file,
+                                   "--domain",
+                                   dom,
+                                   "--time-scale",
+                                   std::to_string(time_scale),
+                                   "--min-workers",
+                                   std::to_string(workers),
+                                   "--output",
+                                   output,
+                                   "--progress",
+                                   "never",
+                                   "--threads",
+                                   "1"};
+    pargs.insert(pargs.end(), planner_args.begin(), planner_args.end());
+    planner = std::make_unique<service::ChildProcess>("planner", pargs, logs + "/planner.log");
+
+    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<msg::PlannerStatus_> done;
+    std::map<int, msg::AgentReport_> arrived;
+    std::vector<msg::AgentReport_> breaches, rejections;
+    int last_cycle = -1;
+    bool failed = false;
+    std::string why;
+    while (!service::StopRequested()) {
+      while (auto s = status.TryPop()) {
+        if (s->phase() == kDone) done = *s;
+        if (s->phase() == kFailed) {
+          failed = true;
+          why = "planner: " + s->message();
+        }
+        if (s->phase() == kOptimising && static_cast<int>(s->cycle()) >= last_cycle + 50) {
+          last_cycle = static_cast<int>(s->cycle());
+          std::printf("demo: planner cycle %u, best J %.6g, %.0f evaluations/s, %u workers\n",
+                      s->cycle(), s->best_j(), s->evaluations_per_s(), s->workers());
+          std::fflush(stdout);
+        }
+      }
+      for (auto& [id, q] : reports) {
+        while (auto r = q->TryPop()) {
+          if (r->kind() == kArrived) arrived[id] = *r;
+          if (r->kind() == kSafeBreach || r->kind() == kCommBreach) breaches.push_back(*r);
+          if (r->kind() == kPlanRejected) rejections.push_back(*r);
+        }
+      }
+      if (failed || !rejections.empty()) break;
+      if (planner->Exited() && planner->exit_code() != 0 && !done) {
+        failed = true;
+        why = "apiary-planner exited with status " + std::to_string(planner->exit_code()) +
+              " (see " + logs + "/planner.log)";
+        break;
+      }
+      if (done && static_cast<int>(arrived.size()) == sc.num_uavs()) break;
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
+        failed = true;
+        why = "timed out after " + std::to_string(timeout_s) + " s (" +
+              std::to_string(arrived.size()) + " of " + std::to_string(sc.num_uavs()) +
+              " agents arrived)";
+        break;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    for (auto& p : farm) p->Stop();
+    for (auto& p : agents) p->Stop();
+    planner->Stop();
+
+    std::printf("\n=== Apiary demo summary (%s) ===\n", sc.name.c_str());
+    if (done) {
+      std::printf(
+          "plan: T = %.3f s, J = %.6g (J1 = %.6g, J2 = %.6g, J3 = %.6g), planner's formation error "
+          "%.1f m\n",
+          done->best_t_s(), done->best_j(), done->best_j1(), done->best_j2(), done->best_j3(),
+          done->formation_error_m());
+      std::printf(
+          "planner: %llu evaluations, %.0f evaluations/s, %s; rejected samples %llu, re-sent "
+          "chunks %llu\n",
+          static_cast<unsigned long long>(done->evaluations()), done->evaluations_per_s(),
+          done->message().c_str(), static_cast<unsigned long long>(done->rejected_samples()),
+          static_cast<unsigned long long>(done->resent_chunks()));
+    }
+    double worst = 0;
+    for (const auto& [id, r] : arrived) {
+      std::printf(
+          "agent %d: arrived at t = %.2f s, terminal formation error %.1f m, %u breaches seen\n",
+          id, r.sim_time_s(), r.formation_error_m(), r.breaches());
+      worst = std::max(worst, r.formation_error_m());
+    }
+    for (const auto& r : rejections)
+      std::printf("agent %u REJECTED the plan: %s\n", r.uav_id(), r.detail().c_str());
+    for (const auto& r : breaches) {
+      std::printf("agent %u saw a %s breach with UAV %u at t = %.2f s (%.1f m)\n", r.uav_id(),
+                  r.kind() == kSafeBreach ? "d_safe" : "d_comm", r.other_uav_id(), r.sim_time_s(),
+                  r.distance_m());
+    }
+    std::printf(
+        "breaches seen by the agents: %zu; agents arrived: %zu of %d; worst terminal formation "
+        "error %.1f m\n",
+        breaches.size(), arrived.size(), sc.num_uavs(), worst);
+    if (failed) std::printf("FAILED: %s\n", why.c_str());
+    const bool ok = !failed && done && rejections.empty() && breaches.empty() &&
+                    static_cast<int>(arrived.size()) == sc.num_uavs();
+    std::printf("demo: %s\n", ok ? "OK" : "FAILED");
+    return ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "apiary-demo: error: %s\n", e.what());
+    return 1;
+  }
+}
