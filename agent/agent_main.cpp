@@ -91,7 +91,8 @@ class Agent {
           return 0;
         }
       }
-      if (!flight_ || arrived_) {
+      const bool waiting = flight_ && UnixNow() < plan_.start_unix_time_s();
+      if (!flight_ || arrived_ || waiting) {
         if (std::chrono::steady_clock::now() - last_hold >
             std::chrono::duration<double>(1.0 / o_.hold_rate_hz)) {
           Publish(sim_time_, held_, arrived_ ? kArrivedPhase : kHolding);

@@ -10,6 +10,25 @@ target_link_libraries(core_tests PRIVATE apiary_app GTest::gtest_main apiary_war
 target_compile_definitions(core_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+add_executable(dds_unit_tests test_dds_convert.cpp)
+target_link_libraries(dds_unit_tests PRIVATE apiary_dds apiary_config apiary_flight GTest::gtest_main apiary_warnings)
+target_compile_definitions(dds_unit_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 add_test(NAME cli_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_roundtrip.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_roundtrip PROPERTIES TIMEOUT 120)
+
+# Multi-process DDS integration tests: loopback only, one domain each, bounded in time.
+add_executable(apiary-inject dds/inject_main.cpp)
+target_link_libraries(apiary-inject PRIVATE apiary_dds CLI11::CLI11)
+set(APIARY_SWARM_CASES demo workers kill missing inject)
+# Domains <= 100 keep the RTPS ports below Linux's ephemeral range (32768+), see docs/dds.md.
+set(APIARY_SWARM_DOMAIN 61)
+foreach(case IN LISTS APIARY_SWARM_CASES)
+  add_test(NAME swarm_${case}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds/swarm_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+                   ${case} ${APIARY_SWARM_DOMAIN})
+  set_tests_properties(swarm_${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
+  math(EXPR APIARY_SWARM_DOMAIN "${APIARY_SWARM_DOMAIN} + 1")
+endforeach()

@@ -6,6 +6,8 @@
 // rt/apiary/uav<ID>/plan. With --serve it then takes formation requests from
 // rt/apiary/formation/request. A missing or stale state is an error on the status topic
 // and the console, never a plan built on guessed states.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -171,6 +173,7 @@ class Planner {
       Clock::time_point at;
     };
     std::map<int, Last> last;
+    std::map<int, std::uint32_t> flying;  // UAVs seen flying a plan, and which
     const auto deadline = Clock::now() + std::chrono::duration<double>(o_.state_timeout_s);
     const auto max_age = std::chrono::duration<double>(o_.state_max_age_s);
     for (;;) {
@@ -186,6 +189,11 @@ class Planner {
                                      : why.c_str());
             continue;
           }
+          if (m->phase() == kFlying) {
+            flying[id] = m->plan_id();
+            continue;  // a moving UAV's state is no start for a new plan
+          }
+          flying.erase(id);
           last[id] = {*m, Clock::now()};
         }
       }
@@ -193,21 +201,23 @@ class Planner {
       std::string missing, stale;
       for (const UavSpec& u : s.uavs) {
         auto it = last.find(u.id);
-        if (it == last.end())
+        if (it == last.end() && flying.count(u.id)) {
+          missing += (missing.empty() ? "" : ", ") + std::to_string(u.id) + " (still flying plan " +
+                     std::to_string(flying[u.id]) + ")";
+        } else if (it == last.end()) {
           missing += (missing.empty() ? "" : ", ") + std::to_string(u.id);
-        else if (now - it->second.at > max_age)
+        } else if (now - it->second.at > max_age)
           stale += (stale.empty() ? "" : ", ") + std::to_string(u.id);
       }
       if (missing.empty() && stale.empty()) break;
       if (now > deadline || service::StopRequested()) {
-        error =
-            (missing.empty()
-                 ? ""
-                 : "no state from UAV " + missing + " within " + Fmt(o_.state_timeout_s) + " s") +
-            (!missing.empty() && !stale.empty() ? "; " : "") +
-            (stale.empty()
-                 ? ""
-                 : "stale state (older than " + Fmt(o_.state_max_age_s) + " s) from UAV " + stale);
+        error = (missing.empty() ? ""
+                                 : "no holding state from UAV " + missing + " within " +
+                                       Fmt(o_.state_timeout_s) + " s") +
+                (!missing.empty() && !stale.empty() ? "; " : "") +
+                (stale.empty() ? ""
+                               : "stale state (older than " + Fmt(o_.state_max_age_s) +
+                                     " s) from UAV " + stale);
         return false;
       }
       std::this_thread::sleep_for(10ms);
@@ -331,7 +341,12 @@ class Planner {
   std::unique_ptr<FarmEvaluator> farm_;
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
   std::map<int, eprosima::fastdds::dds::DataWriter*> plan_writers_;
-  std::uint32_t job_id_ = 0;
+  // Job ids are unique across planner restarts (a worker may still hold an older
+  // planner's problem): they start from a value drawn from the clock and the pid.
+  std::uint32_t job_id_ =
+      static_cast<std::uint32_t>((static_cast<std::uint64_t>(UnixNow() * 1000.0) * 7919u +
+                                  static_cast<std::uint64_t>(getpid())) %
+                                 1000000000u * 2u);
   std::uint64_t rejected_ = 0;
 };
 

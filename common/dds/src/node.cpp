@@ -2,6 +2,7 @@
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
@@ -51,6 +52,15 @@ Node::Node(const NodeOptions& options) : options_(options) {
   if (options_.domain < 0 || options_.domain > 232) {
     throw std::invalid_argument("--domain = " + std::to_string(options_.domain) +
                                 ": must lie in [0, 232]");
+  }
+  if (options_.domain > 100) {
+    // RTPS ports are 7400 + 250 * domain + ...: above domain 100 they reach Linux's
+    // ephemeral range (32768+), where a port taken by any socket silently cuts a
+    // participant off (seen here: one agent never heard, every run).
+    std::fprintf(stderr,
+                 "apiary: warning: DDS domain %d puts RTPS ports in the ephemeral port range; "
+                 "use a domain <= 100 (docs/dds.md)\n",
+                 options_.domain);
   }
   LoadProfiles(options_.qos_file.empty() ? DefaultQosFile() : options_.qos_file);
   auto* factory = DomainParticipantFactory::get_instance();

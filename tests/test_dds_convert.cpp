@@ -1,0 +1,219 @@
+// IDL <-> core conversions and every sample validation rule (no DDS traffic).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "apiary/config.hpp"
+#include "apiary/dds/convert.hpp"
+#include "apiary/dds/topics.hpp"
+#include "flight.hpp"
+#include "test_support.hpp"
+
+namespace apiary::dds {
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Scenario V5() {
+  return LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/paper_v5.yaml");
+}
+
+TEST(DdsConvert, ProblemRoundTripsEveryField) {
+  Scenario s = V5();
+  s.objective.nonphysical_mode = NonphysicalMode::kGraded;
+  const Scenario back = ProblemFromMsg(ProblemToMsg(s, 7));
+  const FormationProblem a(s), b(back);
+  EXPECT_EQ(back.name, s.name);
+  EXPECT_EQ(back.centre_index, s.centre_index);
+  EXPECT_EQ(back.uavs[4].id, 5);
+  EXPECT_EQ(back.uavs[4].target_offset_m, s.uavs[4].target_offset_m);
+  EXPECT_EQ(back.objective.nonphysical_mode, NonphysicalMode::kGraded);
+  EXPECT_EQ(a.lower(), b.lower());
+  EXPECT_EQ(a.upper(), b.upper());
+  const Eigen::VectorXd x = 0.5 * (a.lower() + a.upper());
+  EXPECT_EQ(a.Evaluate(x.data()).J, b.Evaluate(x.data()).J);  // the same problem, bit for bit
+}
+
+TEST(DdsConvert, MalformedProblemsAreRejected) {
+  msg::EvalProblem_ m = ProblemToMsg(V5(), 1);
+  m.initial_states().pop_back();
+  EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
+  m = ProblemToMsg(V5(), 1);
+  m.segments(0);
+  EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
+  m = ProblemToMsg(V5(), 1);
+  m.d_comm_m(kNaN);
+  EXPECT_THROW(ProblemFromMsg(m), ValidationError);
+  m = ProblemToMsg(V5(), 1);
+  m.nonphysical_mode(3);
+  EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
+}
+
+msg::EvalBatch_ GoodBatch() {
+  msg::EvalBatch_ b;
+  b.job_id(5);
+  b.batch_id(9);
+  b.count(2);
+  b.dimension(3);
+  b.candidates() = {1, 2, 3, 4, 5, 6};
+  return b;
+}
+
+TEST(DdsConvert, BatchRules) {
+  EXPECT_EQ(CheckBatch(GoodBatch(), 5, 3), "");
+  EXPECT_EQ(CheckBatch(GoodBatch(), 6, 3),
+            "batch 9: job_id = 5: not the job this worker holds (6)");
+  EXPECT_EQ(CheckBatch(GoodBatch(), 5, 4), "batch 9: dimension = 3: the problem's is 4");
+  msg::EvalBatch_ b = GoodBatch();
+  b.candidates().pop_back();
+  EXPECT_EQ(CheckBatch(b, 5, 3), "batch 9: candidates has 5 values: must be count x dimension = 6");
+  b = GoodBatch();
+  b.candidates()[4] = kNaN;
+  EXPECT_EQ(CheckBatch(b, 5, 3), "batch 9: candidates[4] = nan: must be finite");
+  b = GoodBatch();
+  b.count(0);
+  EXPECT_EQ(CheckBatch(b, 5, 3), "batch 9: count = 0: must lie in [1, 1000000]");
+}
+
+TEST(DdsConvert, ResultRulesAndRoundTrip) {
+  std::vector<Objective> objs(2);
+  objs[0].J = 3;
+  objs[0].in_model = false;
+  objs[1].J1 = 0.5;
+  objs[1].formation_error_m = 12;
+  msg::EvalResult_ r;
+  r.worker("w");
+  r.batch_id(4);
+  FillResult(r, objs);
+  EXPECT_EQ(CheckResult(r), "");
+  EXPECT_EQ(ResultAt(r, 0).J, 3);
+  EXPECT_FALSE(ResultAt(r, 0).in_model);
+  EXPECT_EQ(ResultAt(r, 1).J1, 0.5);
+  EXPECT_EQ(ResultAt(r, 1).formation_error_m, 12);
+  r.j2()[1] = kNaN;
+  EXPECT_EQ(CheckResult(r), "result of batch 4 from 'w': j2[1] = nan: must be finite");
+  FillResult(r, objs);
+  r.t_s().pop_back();
+  EXPECT_EQ(CheckResult(r), "result of batch 4 from 'w': t_s has 1 values: must have count = 2");
+}
+
+TEST(DdsConvert, StateRules) {
+  const UavState s{1, 2, 3, 200, 0.1, 0.2};
+  msg::UavState_ m = StateToMsg(3, 8, 1.5, s, 2, kFlying);
+  EXPECT_EQ(CheckState(m), "");
+  const UavState back = StateFromMsg(m);
+  EXPECT_EQ(back.x, 1);
+  EXPECT_EQ(back.chi, 0.2);
+  m.z_m(kNaN);
+  EXPECT_EQ(CheckState(m), "state of UAV 3 (seq 8): z_m = nan: must be finite");
+  m = StateToMsg(3, 8, 1.5, s, 2, kFlying);
+  m.v_mps(-1);
+  EXPECT_EQ(CheckState(m), "state of UAV 3 (seq 8): v_mps = -1: must be > 0");
+  m = StateToMsg(3, 8, 1.5, s, 2, kFlying);
+  m.gamma_rad(2);
+  EXPECT_EQ(CheckState(m), "state of UAV 3 (seq 8): gamma_rad = 2: must lie in (-pi/2, pi/2)");
+  m = StateToMsg(3, 8, 1.5, s, 2, 7);
+  EXPECT_EQ(CheckState(m), "state of UAV 3 (seq 8): phase = 7: must be 0, 1 or 2");
+}
+
+msg::ControlPlan_ GoodPlan(const FormationProblem& p) {
+  const Eigen::VectorXd x = testing::UniformPlan(p, 40000, 1, 0, 20);
+  PlanContext ctx;
+  ctx.plan_id = 4;
+  ctx.time_scale = 10;
+  return PlanToMsg(p, x, 1, p.Simulate(x), ctx);
+}
+
+TEST(DdsConvert, PlanCarriesTheScheduleAndPasses) {
+  const FormationProblem p(V5());
+  const msg::ControlPlan_ m = GoodPlan(p);
+  EXPECT_EQ(m.uav_id(), 2u);
+  EXPECT_EQ(m.thrust_n().size(), 5u);
+  EXPECT_EQ(m.centre_uav_id(), 3u);
+  EXPECT_EQ(m.target_offset_x_m(), -10000);
+  EXPECT_EQ(CheckPlan(m, p.scenario(), 2), "");
+}
+
+TEST(DdsConvert, MalformedPlansAreRejected) {
+  const FormationProblem p(V5());
+  const Scenario& s = p.scenario();
+  msg::ControlPlan_ m = GoodPlan(p);
+  EXPECT_EQ(CheckPlan(m, s, 3), "plan 4 for UAV 2: uav_id = 2: this agent is UAV 3");
+  m.roll_rad().pop_back();
+  EXPECT_EQ(CheckPlan(m, s, 2),
+            "plan 4 for UAV 2: has 5/5/4 thrust/load-factor/roll values: must have 5 each (the "
+            "scenario's segments)");
+  m = GoodPlan(p);
+  m.load_factor()[2] = 25;
+  EXPECT_EQ(
+      CheckPlan(m, s, 2),
+      "plan 4 for UAV 2: load_factor[2] = 25: must be finite and in [-10, 20] (control bounds)");
+  m = GoodPlan(p);
+  m.thrust_n()[0] = kNaN;
+  EXPECT_EQ(
+      CheckPlan(m, s, 2),
+      "plan 4 for UAV 2: thrust_n[0] = nan: must be finite and in [1, 200000] (control bounds)");
+  m = GoodPlan(p);
+  m.dt_p_s(kNaN);
+  EXPECT_EQ(CheckPlan(m, s, 2), "plan 4 for UAV 2: dt_p_s = nan: must be finite");
+  m = GoodPlan(p);
+  m.dt_p_s(500);
+  EXPECT_EQ(CheckPlan(m, s, 2), "plan 4 for UAV 2: dt_p_s = 500: must lie in [1, 100]");
+  m = GoodPlan(p);
+  m.time_scale(0);
+  EXPECT_EQ(CheckPlan(m, s, 2), "plan 4 for UAV 2: time_scale = 0: must be > 0");
+}
+
+TEST(DdsTopics, NamesAndWorkerNameRule) {
+  EXPECT_EQ(StateTopic(3), "rt/apiary/uav3/state");
+  EXPECT_EQ(PlanTopic(12), "rt/apiary/uav12/plan");
+  EXPECT_EQ(BatchTopic("w-1"), "rt/apiary/workers/w-1/batch");
+  EXPECT_TRUE(IsValidWorkerName("worker_7-b"));
+  EXPECT_FALSE(IsValidWorkerName(""));
+  EXPECT_FALSE(IsValidWorkerName("a/b"));
+  EXPECT_FALSE(IsValidWorkerName(std::string(65, 'a')));
+}
+
+TEST(AgentFlight, FinerIntegratorAgreesWithThePlannerRollout) {
+  const FormationProblem p(V5());
+  const Eigen::VectorXd x = testing::UniformPlan(p, 60000, 1.3, 0.4, 15);
+  const Trajectory planned = p.Simulate(x);
+  const ControlPlan plan = p.Decode(x);
+  const Scenario& s = p.scenario();
+  agent::Flight f(s.uavs[0].initial, plan.dt_p_s, plan.controls[0], s.airframe, s.objective.limits,
+                  s.cptd.substeps * 8);
+  EXPECT_DOUBLE_EQ(f.duration_s(), 75);
+  EXPECT_FALSE(f.left_model_at().has_value());
+  const UavState a = f.At(75), b = planned.states[0].back();
+  EXPECT_LT(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z), 1.0);  // metres, after 75 s
+  const UavState mid = f.At(37.5), start = f.At(-3);
+  EXPECT_GT(std::hypot(mid.x - start.x, mid.y - start.y), 1000);
+  EXPECT_EQ(start.x, s.uavs[0].initial.x);  // clamped to the start
+}
+
+TEST(AgentFlight, NoticesAPlanThatLeavesTheModel) {
+  const Scenario s = V5();
+  agent::Flight f(s.uavs[0].initial, 10, {{1000, 20, 0}}, s.airframe, s.objective.limits, 100);
+  ASSERT_TRUE(f.left_model_at().has_value());
+  EXPECT_LT(*f.left_model_at(), 5);
+}
+
+TEST(AgentFlight, BreachMonitorReportsEachBreachOnce) {
+  agent::BreachMonitor m(5000, 45000);
+  EXPECT_FALSE(m.Observe(2, 10000));
+  auto e = m.Observe(2, 4000);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->kind, agent::BreachMonitor::Kind::kSafe);
+  EXPECT_EQ(e->other, 2);
+  EXPECT_FALSE(m.Observe(2, 3000));  // still the same breach
+  EXPECT_FALSE(m.Observe(2, 6000));
+  EXPECT_TRUE(m.Observe(2, 4900));  // a new one
+  auto c = m.Observe(5, 46000);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->kind, agent::BreachMonitor::Kind::kComm);
+  EXPECT_EQ(m.breaches(), 3);
+}
+
+}  // namespace
+}  // namespace apiary::dds
