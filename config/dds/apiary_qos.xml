@@ -4,7 +4,10 @@
      override it). Every topic family has one writer and one reader profile; docs/dds.md
      lists which topic uses which. Loopback-only transport (--network loopback, the
      default for the demo and the tests) is configured in code on top of
-     "apiary_participant": UDPv4 on 127.0.0.1 only, unicast discovery, no multicast. -->
+     "apiary_participant": UDPv4 on 127.0.0.1 only, unicast discovery, no multicast.
+     Data sharing is OFF everywhere: with it (Fast DDS 2.9 turns it on by itself for
+     bounded types such as UavState_), agents' states were intermittently never
+     delivered to the planner; the SHM transport carries host-local data instead. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <participant profile_name="apiary_participant">
@@ -24,60 +27,60 @@
     <!-- Per-UAV state: frequent, only the newest matters. -->
     <data_writer profile_name="state_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="state_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
     </data_reader>
 
     <!-- Plans and planner status: the latest one reaches late joiners. -->
     <data_writer profile_name="latched_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="latched_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
     </data_reader>
 
     <!-- Agent reports: every event matters; late joiners get the recent history. -->
     <data_writer profile_name="report_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>200</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="report_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>200</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
     </data_reader>
 
     <!-- Requests, worker announcements, evaluation batches and results: reliable, not
          kept for late joiners; a fast heartbeat so a lost fragment is repaired in 0.1 s. -->
     <data_writer profile_name="work_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="work_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
     <!-- The evaluation problem: reliable and kept, so a worker that starts late gets it. -->
     <data_writer profile_name="problem_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="problem_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
-      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability><data_sharing><kind>OFF</kind></data_sharing></qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
   </profiles>

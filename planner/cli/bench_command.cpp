@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "apiary/app/bench_support.hpp"
 #include "apiary/app/result_json.hpp"
 #include "apiary/config.hpp"
 #include "apiary/formation_problem.hpp"
@@ -26,26 +27,6 @@ struct BenchArgs {
   std::string json;
 };
 
-CandidateBatch NearTrim(const FormationProblem& p, int count, std::uint64_t seed) {
-  Rng rng(seed);
-  const Scenario& sc = p.scenario();
-  CandidateBatch X(p.dimension(), count);
-  for (int c = 0; c < count; ++c) {
-    for (int i = 0; i < sc.num_uavs(); ++i) {
-      const double v = sc.uavs[i].initial.v;
-      const double drag = sc.airframe.drag_factor() * v * v;
-      for (int s = 0; s < sc.cptd.segments; ++s) {
-        X(p.index(i, s, 0), c) = drag * (1 + 0.05 * rng.Normal());
-        X(p.index(i, s, 1), c) = 1 + 0.05 * rng.Normal();
-        X(p.index(i, s, 2), c) = 0.05 * rng.Normal();
-      }
-    }
-    X(p.dt_index(), c) = rng.Uniform(10, 30);
-    X.col(c) = X.col(c).cwiseMax(p.lower()).cwiseMin(p.upper());
-  }
-  return X;
-}
-
 void RunBench(const BenchArgs& a) {
   nlohmann::json kernels = nlohmann::json::array();
   std::printf("%-12s %-8s %6s %9s %12s %16s %9s\n", "scenario", "kernel", "UAVs", "substeps",
@@ -53,7 +34,7 @@ void RunBench(const BenchArgs& a) {
   for (const auto& file : a.scenarios) {
     const FormationProblem problem(LoadScenarioFile(file));
     const Scenario& sc = problem.scenario();
-    const CandidateBatch X = NearTrim(problem, a.candidates, 7);
+    const CandidateBatch X = app::NearTrim(problem, a.candidates, 7);
     std::vector<Objective> out(a.candidates);
     int in_model = 0;
     problem.EvaluateRange(X, 0, a.candidates, out.data());

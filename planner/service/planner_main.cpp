@@ -389,7 +389,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--serve", o.serve, "Keep running and plan on formation requests (no initial plan)");
   app.add_option("--output,-o", o.output, "Write the plan file (docs/plan-format.md)");
-  app.add_option("--chunk-size", o.farm.chunk_size, "Candidates per batch sample")
+  app.add_option("--chunk-size", o.farm.chunk_size, "At most this many candidates per batch sample")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   app.add_option("--chunk-timeout-s", o.farm.chunk_timeout_s,

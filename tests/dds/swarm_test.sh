@@ -112,6 +112,27 @@ case $case in
     grep -m1 "candidates has 75 values" "$tmp/worker1.log"
     echo "malformed samples were rejected and counted; the plan is unchanged"
     ;;
+  request)
+    start_agents 1 2 3 4 5
+    start_workers 1
+    "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --progress never --threads 1 \
+      > "$tmp/planner.out" 2> "$tmp/planner.log" &
+    pids+=($!)
+    # A ground station asks for a line abreast instead of the scenario's V.
+    timeout 60 "$bin/apiary-station" --domain "$domain" request --id 7 --evals 20000 --seed 2 \
+      --target -20000 0 0 -10000 0 0 0 0 0 10000 0 0 20000 0 0 > "$tmp/station.log" 2>&1 \
+      || fail "station request failed: $(cat "$tmp/station.log")"
+    grep -q "status job .* done" "$tmp/station.log" || fail "no done status"
+    cat "$tmp/station.log"
+    for _ in $(seq 1 100); do grep -q "accepted plan" "$tmp/agent4.log" && break; sleep 0.05; done
+    grep -q "accepted plan" "$tmp/agent4.log" || fail "agent 4 got no plan"
+    # A malformed request is rejected with a reason, and the planner keeps serving.
+    if timeout 30 "$bin/apiary-station" --domain "$domain" request --id 8 --target 1 2 3 > "$tmp/bad.log" 2>&1; then
+      fail "a malformed request was accepted"
+    fi
+    grep -q "target_offsets_m has 3 values: must have 3 per UAV (15) or none" "$tmp/bad.log" || fail "$(cat "$tmp/bad.log")"
+    cat "$tmp/bad.log"
+    ;;
   *) fail "unknown case" ;;
 esac
 echo "swarm test $case: ok"

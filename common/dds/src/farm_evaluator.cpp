@@ -14,8 +14,10 @@ using namespace std::chrono_literals;
 
 FarmEvaluator::FarmEvaluator(Node& node, const FarmOptions& options)
     : node_(node), options_(options) {
-  if (options_.chunk_size < 1 || options_.max_inflight < 1 || options_.local_threads < 1) {
-    throw std::invalid_argument("farm: chunk_size, max_inflight and local_threads must be >= 1");
+  if (options_.chunk_size < 1 || options_.chunks_per_worker < 1 || options_.max_inflight < 1 ||
+      options_.local_threads < 1) {
+    throw std::invalid_argument(
+        "farm: chunk_size, chunks_per_worker, max_inflight and local_threads must be >= 1");
   }
   announce_reader_ =
       node_.Reader<msg::WorkerAnnounce_PubSubType>(kAnnounceTopic, kWorkReader, &announce_);
@@ -103,10 +105,15 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
     bool done = false;
   };
   std::vector<Chunk> chunks;
-  for (int first = 0; first < m; first += options_.chunk_size) {
+  // Few large chunks keep the messaging cost low; a couple per worker keeps them all busy
+  // to the end of the batch.
+  const int ready = std::max(1, ready_workers());
+  const int pieces = ready * options_.chunks_per_worker;
+  const int size = std::max(1, std::min(options_.chunk_size, (m + pieces - 1) / pieces));
+  for (int first = 0; first < m; first += size) {
     Chunk c;
     c.first = first;
-    c.count = std::min(options_.chunk_size, m - first);
+    c.count = std::min(size, m - first);
     chunks.push_back(c);
   }
   std::map<std::uint64_t, int> by_batch;  // batch id -> chunk index (every id ever sent)

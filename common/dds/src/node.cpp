@@ -1,6 +1,7 @@
 #include "apiary/dds/node.hpp"
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <cstdio>
 #include <cstdlib>
@@ -76,7 +77,12 @@ Node::Node(const NodeOptions& options) : options_(options) {
     udp->maxInitialPeersRange = 64;  // unicast discovery finds only ~4 peers with the default 4
     udp->sendBufferSize = 4 * 1024 * 1024;
     udp->receiveBufferSize = 4 * 1024 * 1024;
+    // Shared memory carries the data between processes of this host (no network at
+    // all; ~4x faster than UDP for large batches); UDP on 127.0.0.1 carries discovery.
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    shm->segment_size(8 * 1024 * 1024);
     qos.transport().user_transports.clear();
+    qos.transport().user_transports.push_back(shm);
     qos.transport().user_transports.push_back(udp);
     qos.transport().use_builtin_transports = false;
     auto& builtin = qos.wire_protocol().builtin;
