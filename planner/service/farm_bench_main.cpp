@@ -31,7 +31,7 @@ double TimeBatches(BatchEvaluator& ev, const Problem& p, const CandidateBatch& X
 int main(int argc, char** argv) {
   CLI::App app{"apiary-farm-bench - DDS worker farm vs in-process thread pool"};
   std::string scenario = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml", json;
-  int domain = 43, batches = 30, batch = 900, chunk = 250;
+  int domain = 43, batches = 30, batch = 900, chunk = 500;
   app.add_option("--scenario", scenario)->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--domain", domain)->check(CLI::Range(0, 232))->capture_default_str();
   app.add_option("--batches", batches, "Timed batches per configuration")

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -25,10 +26,17 @@ using namespace std::chrono_literals;
 
 int main(int argc, char** argv) {
   CLI::App app{"apiary-worker - evaluates candidate batches for apiary-planner over DDS"};
-  std::string name = "worker-" + std::to_string(getpid());
+  // Default name: host and pid, so that workers in containers (all pid 1) stay distinct.
+  char host[128] = {0};
+  gethostname(host, sizeof host - 1);
+  std::string name;
+  for (const char* c = host; *c && name.size() < 40; ++c) {
+    name += (std::isalnum(static_cast<unsigned char>(*c)) || *c == '-' || *c == '_') ? *c : '-';
+  }
+  name = (name.empty() ? "worker" : name) + "-" + std::to_string(getpid());
   int domain = 0, threads = 1;
   std::string network = "loopback", qos;
-  app.add_option("--name", name, "Worker name (1-64 of [A-Za-z0-9_-]; default worker-<pid>)");
+  app.add_option("--name", name, "Worker name (1-64 of [A-Za-z0-9_-]; default <host>-<pid>)");
   app.add_option("--domain", domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();

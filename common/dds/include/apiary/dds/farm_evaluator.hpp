@@ -27,7 +27,7 @@ struct FarmOptions {
   enum class Fallback { kLocal, kWait };
   Fallback fallback = Fallback::kLocal;
   double wait_for_workers_s = 30;  // kWait: give up (throw) after this long without a worker
-  int chunk_size = 250;            // at most this many candidates per batch sample
+  int chunk_size = 500;            // at most this many candidates per batch sample
   int chunks_per_worker = 2;       // a batch is cut into about this many chunks per ready worker
   int max_inflight = 2;            // chunks outstanding per worker
   double chunk_timeout_s = 10;     // re-send a chunk not answered in this time

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Builds the Docker image for real without a Docker engine, and runs the demo inside it
+# (docs/docker.md): a debootstrap'd Debian 12 base imported into podman, `podman build`
+# with chroot isolation, then the image's own apiary-demo run by chroot.
+# Run as root from the repository root. APIARY_BASE_CACHE (default
+# /var/cache/apiary/bookworm-minbase.tgz) keeps the base between runs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+need=()
+command -v podman > /dev/null || need+=(podman)
+command -v debootstrap > /dev/null || need+=(debootstrap)
+if [ ${#need[@]} -gt 0 ]; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" > /dev/null
+fi
+base=${APIARY_BASE_CACHE:-/var/cache/apiary/bookworm-minbase.tgz}
+if [ ! -s "$base" ]; then
+  mirror=$(awk '/^URIs:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources 2>/dev/null || true)
+  mirror=${mirror:-http://deb.debian.org/debian}
+  root=$(mktemp -d)
+  echo "smoke: debootstrap bookworm from $mirror (a few minutes)"
+  debootstrap --variant=minbase bookworm "$root" "$mirror" > /tmp/apiary-debootstrap.log 2>&1
+  mkdir -p "$(dirname "$base")"
+  tar -C "$root" -czf "$base" .
+  rm -rf "$root"
+fi
+podman image exists localhost/debian:bookworm || podman import "$base" debian:bookworm > /dev/null
+echo "smoke: podman build"
+podman build --isolation chroot --network host --pull=never -f docker/Dockerfile -t apiary . > /tmp/apiary-podman-build.log 2>&1 \
+  || { tail -n 40 /tmp/apiary-podman-build.log; exit 1; }
+m=$(podman image mount apiary)
+cleanup() {
+  umount "$m/dev/shm" 2> /dev/null || true
+  umount "$m/proc" 2> /dev/null || true
+  podman image unmount apiary > /dev/null 2>&1 || true
+}
+trap cleanup EXIT
+mount -t proc proc "$m/proc"
+mkdir -p "$m/dev/shm"
+mount -t tmpfs tmpfs "$m/dev/shm"
+echo "smoke: apiary --help and the demo inside the image"
+chroot "$m" /opt/apiary/build/bin/apiary --help > /dev/null
+chroot "$m" /bin/sh -c 'cd /opt/apiary && build/bin/apiary-demo --domain 45 --planner-arg=--cycles=30 \
+  --output /tmp/demo_plan.json --logs /tmp/demo-logs' | tail -n 12
+echo "smoke: ok"
