@@ -25,17 +25,26 @@ if [ ! -s "$base" ]; then
   rm -rf "$root"
 fi
 podman image exists localhost/debian:bookworm || podman import "$base" debian:bookworm > /dev/null
-echo "smoke: podman build"
-podman build --isolation chroot --network host --pull=never -f docker/Dockerfile -t apiary . > /tmp/apiary-podman-build.log 2>&1 \
-  || { tail -n 40 /tmp/apiary-podman-build.log; exit 1; }
+# The build context is the committed tree (git archive of HEAD), not the working tree,
+# so that what is checked is what lands.
+ctx=$(mktemp -d)
+git archive HEAD | tar -x -C "$ctx"
+echo "smoke: podman build of $(git rev-parse --short HEAD)"
+podman build --isolation chroot --network host --pull=never -f "$ctx/docker/Dockerfile" -t apiary "$ctx" \
+  > /tmp/apiary-podman-build.log 2>&1 || { tail -n 40 /tmp/apiary-podman-build.log; exit 1; }
+rm -rf "$ctx"
 m=$(podman image mount apiary)
 cleanup() {
+  umount "$m/tmp" 2> /dev/null || true
   umount "$m/dev/shm" 2> /dev/null || true
   umount "$m/proc" 2> /dev/null || true
   podman image unmount apiary > /dev/null 2>&1 || true
 }
 trap cleanup EXIT
+# The mounted image is read-only: give the run a /proc, a /dev/shm (Fast DDS's SHM
+# transport) and a writable /tmp (logs, plan).
 mount -t proc proc "$m/proc"
+mount -t tmpfs tmpfs "$m/tmp"
 mkdir -p "$m/dev/shm"
 mount -t tmpfs tmpfs "$m/dev/shm"
 echo "smoke: apiary --help and the demo inside the image"
