@@ -22,7 +22,7 @@ Scenario V5() {
 TEST(DdsConvert, ProblemRoundTripsEveryField) {
   Scenario s = V5();
   s.objective.nonphysical_mode = NonphysicalMode::kGraded;
-  const Scenario back = ProblemFromMsg(ProblemToMsg(s, 7));
+  const Scenario back = ProblemFromMsg(ProblemToMsg(s, 7, Kernel::kScalar));
   const FormationProblem a(s), b(back);
   EXPECT_EQ(back.name, s.name);
   EXPECT_EQ(back.centre_index, s.centre_index);
@@ -35,17 +35,26 @@ TEST(DdsConvert, ProblemRoundTripsEveryField) {
   EXPECT_EQ(a.Evaluate(x.data()).J, b.Evaluate(x.data()).J);  // the same problem, bit for bit
 }
 
+TEST(DdsConvert, TheProblemCarriesItsKernel) {
+  const msg::EvalProblem_ m = ProblemToMsg(V5(), 3, Kernel::kSse2);
+  EXPECT_EQ(m.kernel(), "sse2");
+  EXPECT_EQ(FormationProblemFromMsg(m).kernel(), Kernel::kSse2);
+  msg::EvalProblem_ bad = m;
+  bad.kernel("fastest");
+  EXPECT_THROW(FormationProblemFromMsg(bad), std::invalid_argument);
+}
+
 TEST(DdsConvert, MalformedProblemsAreRejected) {
-  msg::EvalProblem_ m = ProblemToMsg(V5(), 1);
+  msg::EvalProblem_ m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.initial_states().pop_back();
   EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
-  m = ProblemToMsg(V5(), 1);
+  m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.segments(0);
   EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
-  m = ProblemToMsg(V5(), 1);
+  m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.d_comm_m(kNaN);
   EXPECT_THROW(ProblemFromMsg(m), ValidationError);
-  m = ProblemToMsg(V5(), 1);
+  m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.nonphysical_mode(3);
   EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
 }

@@ -1,10 +1,59 @@
 #include "apiary/formation_problem.hpp"
 
+#include "batch_kernel.hpp"
+#include "rollout_common.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace apiary {
+namespace detail {
+
+Objective FinishObjective(const Scenario& sc, const RolloutTotals& t, const double* x,
+                          const double* y, const double* z) {
+  const ObjectiveSettings& os = sc.objective;
+  const int N = sc.num_uavs();
+  // The last grid point got full weight in the loop; it needs half.
+  double sum_collision = t.sum_collision - 0.5 * t.last_collision;
+  double sum_comm = t.sum_comm - 0.5 * t.last_comm;
+  if (t.steps_done == 0) sum_collision = sum_comm = 0;
+
+  Objective o;
+  o.T = sc.cptd.segments * t.dt_p;
+  o.time_in_model_s = t.steps_done * t.h;
+  o.in_model = t.in_model;
+  const double L = os.length_unit_m;
+  o.J1 = sum_collision * t.h / L;
+  o.J2 = sum_comm * t.h / L;
+  const int m = sc.centre_index;
+  double j3 = 0, worst = 0;
+  for (int i = 0; i < N; ++i) {
+    const auto& r = sc.uavs[i].target_offset_m;
+    const double ex = x[i] - x[m] - r[0], ey = y[i] - y[m] - r[1], ez = z[i] - z[m] - r[2];
+    const double e2 = ex * ex + ey * ey + ez * ez;
+    j3 += e2;
+    worst = std::max(worst, e2);
+  }
+  o.J3 = j3 / (L * L);
+  o.formation_error_m = std::sqrt(worst);
+  if (o.in_model) {
+    o.J = os.sigma1 * o.J1 + os.sigma2 * o.J2 + os.sigma3 * o.J3 + o.T;
+  } else {
+    // The parts above describe the rollout up to where it left the model; they are
+    // reported for diagnosis but J ignores them (docs/objective.md).
+    if (!std::isfinite(o.J3) || !std::isfinite(o.formation_error_m)) {
+      o.J3 = std::numeric_limits<double>::max();
+      o.formation_error_m = std::numeric_limits<double>::max();
+    }
+    const double P = os.nonphysical_penalty;
+    o.J = os.nonphysical_mode == NonphysicalMode::kFlat ? P : P * (2.0 - o.time_in_model_s / o.T);
+  }
+  return o;
+}
+
+}  // namespace detail
+
 namespace {
 
 // Per-UAV, per-segment constants of the dynamics: the control is constant on a segment,
@@ -78,7 +127,6 @@ Objective Rollout(const Scenario& sc, const double* x, int substeps, Recorder& r
   const double inv_w = 1.0 / sc.airframe.weight_n;
   const ObjectiveSettings& os = sc.objective;
   const double dt_p = x[3 * N * np];
-  const double T = np * dt_p;
   const double h = dt_p / substeps;
   const double ds = sc.d_safe_m, dc = sc.d_comm_m;
   const double ds2 = ds * ds, dc2 = dc * dc;
@@ -135,42 +183,15 @@ Objective Rollout(const Scenario& sc, const double* x, int substeps, Recorder& r
       rec.Sample(steps_done * h, s);
     }
   }
-  // The last grid point got full weight in the loop; it needs half.
-  sum_collision -= 0.5 * last_collision;
-  sum_comm -= 0.5 * last_comm;
-  if (steps_done == 0) sum_collision = sum_comm = 0;
-
-  Objective o;
-  o.T = T;
-  o.time_in_model_s = steps_done * h;
-  o.in_model = in_model;
-  const double L = os.length_unit_m;
-  o.J1 = sum_collision * h / L;
-  o.J2 = sum_comm * h / L;
-  const UavState& m = s[sc.centre_index];
-  double j3 = 0, worst = 0;
+  std::vector<double> px(N), py(N), pz(N);
   for (int i = 0; i < N; ++i) {
-    const auto& r = sc.uavs[i].target_offset_m;
-    const double ex = s[i].x - m.x - r[0], ey = s[i].y - m.y - r[1], ez = s[i].z - m.z - r[2];
-    const double e2 = ex * ex + ey * ey + ez * ez;
-    j3 += e2;
-    worst = std::max(worst, e2);
+    px[i] = s[i].x;
+    py[i] = s[i].y;
+    pz[i] = s[i].z;
   }
-  o.J3 = j3 / (L * L);
-  o.formation_error_m = std::sqrt(worst);
-  if (in_model) {
-    o.J = os.sigma1 * o.J1 + os.sigma2 * o.J2 + os.sigma3 * o.J3 + T;
-  } else {
-    // The parts above describe the rollout up to where it left the model; they are
-    // reported for diagnosis but J ignores them (docs/objective.md).
-    if (!std::isfinite(o.J3) || !std::isfinite(o.formation_error_m)) {
-      o.J3 = std::numeric_limits<double>::max();
-      o.formation_error_m = std::numeric_limits<double>::max();
-    }
-    const double P = os.nonphysical_penalty;
-    o.J = os.nonphysical_mode == NonphysicalMode::kFlat ? P : P * (2.0 - o.time_in_model_s / T);
-  }
-  return o;
+  return detail::FinishObjective(
+      sc, {dt_p, h, steps_done, in_model, sum_collision, sum_comm, last_collision, last_comm},
+      px.data(), py.data(), pz.data());
 }
 
 }  // namespace
@@ -179,7 +200,58 @@ double ControlPlan::duration_s() const {
   return controls.empty() ? 0.0 : dt_p_s * static_cast<double>(controls.front().size());
 }
 
-FormationProblem::FormationProblem(Scenario scenario) : scenario_(std::move(scenario)) {
+std::string KernelName(Kernel k) {
+  switch (k) {
+    case Kernel::kScalar:
+      return "scalar";
+    case Kernel::kSse2:
+      return "sse2";
+    case Kernel::kAvx2:
+      return "avx2";
+    case Kernel::kAvx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+Kernel ParseKernel(const std::string& name) {
+  if (name == "auto") return FastestKernel();
+  for (Kernel k : {Kernel::kScalar, Kernel::kSse2, Kernel::kAvx2, Kernel::kAvx512}) {
+    if (KernelName(k) == name) return k;
+  }
+  throw std::invalid_argument("kernel = '" + name +
+                              "': must be auto, scalar, sse2, avx2 or avx512");
+}
+
+bool KernelSupported(Kernel k) {
+  switch (k) {
+    case Kernel::kScalar:
+    case Kernel::kSse2:
+      return true;  // every x86-64 CPU has SSE2
+    case Kernel::kAvx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Kernel::kAvx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("fma");
+  }
+  return false;
+}
+
+Kernel FastestKernel() {
+  for (Kernel k : {Kernel::kAvx512, Kernel::kAvx2}) {
+    if (KernelSupported(k)) return k;
+  }
+  return Kernel::kSse2;
+}
+
+FormationProblem::FormationProblem(Scenario scenario)
+    : FormationProblem(std::move(scenario), FastestKernel()) {}
+
+FormationProblem::FormationProblem(Scenario scenario, Kernel kernel)
+    : scenario_(std::move(scenario)), kernel_(kernel) {
+  if (!KernelSupported(kernel_)) {
+    throw std::invalid_argument("kernel = '" + KernelName(kernel_) +
+                                "': this CPU does not support it");
+  }
   scenario_.Validate();
   const int D = scenario_.dimension();
   lower_.resize(D);
@@ -199,9 +271,40 @@ FormationProblem::FormationProblem(Scenario scenario) : scenario_(std::move(scen
   upper_[D - 1] = scenario_.cptd.dt_max_s;
 }
 
+namespace {
+detail::BatchKernelFn BatchKernelOf(Kernel k) {
+  switch (k) {
+    case Kernel::kSse2:
+      return detail::BatchRolloutSse2;
+    case Kernel::kAvx2:
+      return detail::BatchRolloutAvx2;
+    case Kernel::kAvx512:
+      return detail::BatchRolloutAvx512;
+    case Kernel::kScalar:
+      break;
+  }
+  return nullptr;
+}
+}  // namespace
+
 Objective FormationProblem::Evaluate(const double* x) const {
+  if (kernel_ != Kernel::kScalar) {  // one candidate through the same kernel as a batch
+    Objective o;
+    BatchKernelOf(kernel_)(scenario_, x, 1, &o);
+    return o;
+  }
   NoRecorder rec;
   return Rollout(scenario_, x, scenario_.cptd.substeps, rec);
+}
+
+void FormationProblem::EvaluateRange(const CandidateBatch& X, int begin, int end,
+                                     Objective* out) const {
+  if (end <= begin) return;
+  if (kernel_ == Kernel::kScalar) {
+    Problem::EvaluateRange(X, begin, end, out);
+    return;
+  }
+  BatchKernelOf(kernel_)(scenario_, X.col(begin).data(), end - begin, out);
 }
 
 Trajectory FormationProblem::Simulate(const Eigen::VectorXd& x, int substeps) const {

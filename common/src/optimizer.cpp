@@ -124,10 +124,15 @@ RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evalu
     return budget.kind == Budget::Kind::kCycles ? opt.cycles() >= budget.amount
                                                 : opt.evaluations() >= budget.amount;
   };
+  std::chrono::steady_clock::duration in_optimizer{0};
   while (!done()) {
+    const auto a0 = std::chrono::steady_clock::now();
     const CandidateBatch& X = opt.Ask();
+    const auto a1 = std::chrono::steady_clock::now();
     evaluator.Evaluate(problem, X, results);
+    const auto t1 = std::chrono::steady_clock::now();
     opt.Tell(results);
+    in_optimizer += (a1 - a0) + (std::chrono::steady_clock::now() - t1);
     if (opt.cycles() != recorded_cycle && opt.has_best()) {
       recorded_cycle = opt.cycles();
       r.trace.push_back({opt.cycles(), opt.evaluations(), opt.best()});
@@ -142,6 +147,7 @@ RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evalu
   r.evaluations = opt.evaluations();
   r.cycles = opt.cycles();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.optimizer_s = std::chrono::duration<double>(in_optimizer).count();
   return r;
 }
 

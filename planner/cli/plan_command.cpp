@@ -30,7 +30,7 @@ struct PlanArgs {
 
 void RunPlan(const PlanArgs& a) {
   const Scenario scenario = LoadScenarioFile(a.scenario);
-  const FormationProblem problem(scenario);
+  const FormationProblem problem(scenario, a.run.ResolveKernel());
   OptimizerPreset preset = a.run.ResolvePreset();
   const Budget budget = a.run.ResolveBudget(preset);
   FitGaHorizon(preset.settings, budget);
@@ -58,10 +58,10 @@ void RunPlan(const PlanArgs& a) {
   std::printf("feasible: %s (J1 = J2 = 0 and inside the model: %s)\n", o.feasible() ? "yes" : "no",
               o.in_model ? "yes" : "no");
   std::printf("terminal formation error: %.3f m (worst UAV)\n", o.formation_error_m);
-  std::printf("evaluations: %lld in %d cycles, %.2f s, %.0f evals/s, %d thread%s\n", r.evaluations,
-              r.cycles, r.wall_s,
+  std::printf("evaluations: %lld in %d cycles, %.2f s, %.0f evals/s, %d thread%s, %s kernel\n",
+              r.evaluations, r.cycles, r.wall_s,
               r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0.0, threads,
-              threads == 1 ? "" : "s");
+              threads == 1 ? "" : "s", KernelName(problem.kernel()).c_str());
   if (!a.output.empty()) {
     app::WriteJsonFile(a.output, app::PlanToJson(problem, r, {a.scenario, budget, threads}));
     std::printf("wrote %s\n", a.output.c_str());
@@ -71,10 +71,11 @@ void RunPlan(const PlanArgs& a) {
 struct EvaluateArgs {
   std::string scenario;
   std::string candidate;
+  std::string kernel = "auto";
 };
 
 void RunEvaluate(const EvaluateArgs& a) {
-  const FormationProblem problem(LoadScenarioFile(a.scenario));
+  const FormationProblem problem(LoadScenarioFile(a.scenario), ParseKernel(a.kernel));
   const Eigen::VectorXd x = app::ReadDecisionVector(a.candidate, problem);
   const Objective o = problem.Evaluate(x.data());
   std::printf("%s\n", app::ObjectiveToJson(o).dump(1).c_str());
@@ -104,6 +105,11 @@ void AddEvaluateCommand(CLI::App& app) {
                   "JSON file holding `decision_vector` (e.g. a plan)")
       ->required()
       ->check(CLI::ExistingFile);
+  cmd->add_option(
+         "--kernel", args->kernel,
+         "Evaluation kernel (as for plan; a plan's objective is exact with its own kernel)")
+      ->check(CLI::IsMember({"auto", "scalar", "sse2", "avx2", "avx512"}))
+      ->capture_default_str();
   cmd->callback([args] { RunEvaluate(*args); });
 }
 

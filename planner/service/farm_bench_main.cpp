@@ -30,7 +30,7 @@ double TimeBatches(BatchEvaluator& ev, const Problem& p, const CandidateBatch& X
 
 int main(int argc, char** argv) {
   CLI::App app{"apiary-farm-bench - DDS worker farm vs in-process thread pool"};
-  std::string scenario = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml", json;
+  std::string scenario = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml", json, kernel = "auto";
   int domain = 43, batches = 30, batch = 900, chunk = 500;
   app.add_option("--scenario", scenario)->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--domain", domain)->check(CLI::Range(0, 232))->capture_default_str();
@@ -43,11 +43,16 @@ int main(int argc, char** argv) {
   app.add_option("--chunk-size", chunk, "At most this many candidates per DDS sample")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  app.add_option("--kernel", kernel, "Evaluation kernel (auto, scalar, sse2, avx2, avx512)")
+      ->check(CLI::IsMember({"auto", "scalar", "sse2", "avx2", "avx512"}))
+      ->capture_default_str();
   app.add_option("--json", json, "Also write the figures as JSON");
   CLI11_PARSE(app, argc, argv);
   try {
     const Scenario sc = LoadScenarioFile(scenario);
-    const FormationProblem problem(sc);
+    const FormationProblem problem(sc, ParseKernel(kernel));
+    std::printf("%s, %s kernel, %d batches of %d\n", sc.name.c_str(),
+                KernelName(problem.kernel()).c_str(), batches, batch);
     const CandidateBatch X = app::NearTrim(problem, batch, 11);
     const double evals = static_cast<double>(batch) * batches;
     nlohmann::json rows = nlohmann::json::array();
@@ -79,7 +84,7 @@ int main(int argc, char** argv) {
                                      "--domain", std::to_string(domain)},
             "/dev/null"));
       }
-      farm.SetProblem(sc, 100 + static_cast<std::uint32_t>(workers));
+      farm.SetProblem(problem, 100 + static_cast<std::uint32_t>(workers));
       if (farm.WaitForWorkers(workers, std::chrono::seconds(20)) < workers)
         throw DdsError("workers did not come up");
       const double wall = TimeBatches(farm, problem, X, batches);

@@ -248,11 +248,11 @@ class Planner {
     if (!CollectStates(s, error)) return Fail(error);
     std::unique_ptr<FormationProblem> problem;
     try {
-      problem = std::make_unique<FormationProblem>(s);
+      problem = std::make_unique<FormationProblem>(s, o_.run.ResolveKernel());
     } catch (const std::exception& e) {
       return Fail(std::string("the agents' states do not make a valid problem: ") + e.what());
     }
-    farm_->SetProblem(s, job_id_);
+    farm_->SetProblem(*problem, job_id_);
     if (o_.min_workers > 0) {
       const int have = farm_->WaitForWorkers(
           o_.min_workers, std::chrono::milliseconds(static_cast<long>(o_.worker_wait_s * 1000)));

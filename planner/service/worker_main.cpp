@@ -86,10 +86,11 @@ int main(int argc, char** argv) {
     while (!service::StopRequested()) {
       while (auto p = problems.TryPop()) {
         try {
-          problem = std::make_unique<FormationProblem>(ProblemFromMsg(*p));
+          problem = std::make_unique<FormationProblem>(FormationProblemFromMsg(*p));
           job_id = p->job_id();
-          std::fprintf(stderr, "worker %s: holds job %u (%s, D = %d)\n", name.c_str(), job_id,
-                       problem->name().c_str(), problem->dimension());
+          std::fprintf(stderr, "worker %s: holds job %u (%s, D = %d, %s kernel)\n", name.c_str(),
+                       job_id, problem->name().c_str(), problem->dimension(),
+                       KernelName(problem->kernel()).c_str());
           send_announce(0);
         } catch (const std::exception& e) {
           ++rejected;

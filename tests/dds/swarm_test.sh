@@ -37,7 +37,7 @@ stop_all() {
 }
 plan() {  # plan OUT WORKERS [extra planner args]
   local out=$1 workers=$2; shift 2
-  timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --cycles 40 --seed 3 \
+  timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --cycles "${cycles:-40}" --seed 3 \
     --threads 1 --progress never --min-workers "$workers" --worker-wait-s 15 --output "$out" "$@" \
     > "$tmp/planner.out" 2> "$tmp/planner.log" || fail "planner exited with $?"
   cat "$tmp/planner.out" >> "$tmp/planner.log"
@@ -65,15 +65,16 @@ case $case in
     echo "plans with 0, 1 and 3 workers are byte-identical"
     ;;
   kill)
-    start_workers 3; start_agents 1 2 3 4 5; plan "$tmp/ref.json" 3; stop_all
+    # A long enough run (600 cycles) that the kill lands mid-run.
+    start_workers 3; start_agents 1 2 3 4 5; cycles=600 plan "$tmp/ref.json" 3; stop_all
     start_workers 3; start_agents 1 2 3 4 5
-    ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --cycles 40 --seed 3 \
+    ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --cycles 600 --seed 3 \
         --threads 1 --progress never --min-workers 3 --worker-wait-s 15 --output "$tmp/killed.json" \
         > "$tmp/planner.out" 2> "$tmp/planner.log"; echo $? > "$tmp/planner.rc" ) &
     planner_job=$!
     # Kill worker2 once the optimisation is under way.
     for _ in $(seq 1 200); do grep -q "holds job" "$tmp/worker2.log" 2>/dev/null && break; sleep 0.05; done
-    sleep 0.5
+    sleep 0.3
     kill -9 "$worker2_pid"
     echo "killed worker2 (pid $worker2_pid) mid-run"
     wait "$planner_job"

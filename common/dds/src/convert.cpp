@@ -33,10 +33,11 @@ bool IsValidWorkerName(const std::string& name) {
   return true;
 }
 
-msg::EvalProblem_ ProblemToMsg(const Scenario& s, std::uint32_t job_id) {
+msg::EvalProblem_ ProblemToMsg(const Scenario& s, std::uint32_t job_id, Kernel kernel) {
   msg::EvalProblem_ m;
   m.job_id(job_id);
   m.name(s.name);
+  m.kernel(KernelName(kernel));
   m.gravity_mps2(s.airframe.gravity_mps2);
   m.air_density_kgpm3(s.airframe.air_density_kgpm3);
   m.wing_area_m2(s.airframe.wing_area_m2);
@@ -120,6 +121,11 @@ Scenario ProblemFromMsg(const msg::EvalProblem_& m) {
   s.objective.nonphysical_penalty = m.nonphysical_penalty();
   s.Validate();
   return s;
+}
+
+FormationProblem FormationProblemFromMsg(const msg::EvalProblem_& m) {
+  const Kernel k = ParseKernel(m.kernel() == "auto" ? "invalid" : m.kernel());
+  return FormationProblem(ProblemFromMsg(m), k);
 }
 
 std::string CheckBatch(const msg::EvalBatch_& b, std::uint32_t job_id, int dimension) {

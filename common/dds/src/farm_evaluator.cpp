@@ -34,9 +34,9 @@ FarmEvaluator::~FarmEvaluator() {
   node_.DeleteReader(result_reader_);
 }
 
-void FarmEvaluator::SetProblem(const Scenario& scenario, std::uint32_t job_id) {
+void FarmEvaluator::SetProblem(const FormationProblem& problem, std::uint32_t job_id) {
   job_id_ = job_id;
-  msg::EvalProblem_ m = ProblemToMsg(scenario, job_id);
+  msg::EvalProblem_ m = ProblemToMsg(problem.scenario(), job_id, problem.kernel());
   if (!problem_writer_->write(&m)) throw DdsError("cannot write the evaluation problem");
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "apiary/problem.hpp"
@@ -21,6 +22,17 @@ struct ControlPlan {
   double duration_s() const;
 };
 
+// Which implementation evaluates candidates. kScalar is the reference rollout; the others
+// are the batch kernel (SIMD across candidates, docs/kernels.md) for one instruction set.
+// All give the same objectives up to floating-point rounding.
+enum class Kernel { kScalar, kSse2, kAvx2, kAvx512 };
+std::string KernelName(Kernel k);
+// "auto" (the fastest this CPU runs), "scalar", "sse2", "avx2", "avx512"; throws
+// std::invalid_argument naming the value otherwise.
+Kernel ParseKernel(const std::string& name);
+bool KernelSupported(Kernel k);
+Kernel FastestKernel();
+
 // A rollout sampled on its integration grid (for output, plots and the agents).
 struct Trajectory {
   std::vector<double> time_s;                 // [sample]
@@ -32,14 +44,18 @@ struct Trajectory {
 
 class FormationProblem final : public Problem {
  public:
-  // Validates the scenario; throws ValidationError.
+  // Validates the scenario; throws ValidationError. The kernel must run on this CPU
+  // (std::invalid_argument otherwise); by default the fastest one that does.
   explicit FormationProblem(Scenario scenario);
+  FormationProblem(Scenario scenario, Kernel kernel);
 
   std::string name() const override { return scenario_.name; }
   int dimension() const override { return scenario_.dimension(); }
   const Eigen::VectorXd& lower() const override { return lower_; }
   const Eigen::VectorXd& upper() const override { return upper_; }
   Objective Evaluate(const double* x) const override;
+  void EvaluateRange(const CandidateBatch& X, int begin, int end, Objective* out) const override;
+  Kernel kernel() const { return kernel_; }
 
   const Scenario& scenario() const { return scenario_; }
   // Index of control c (0 = F, 1 = n, 2 = phi) of UAV i in segment p.
@@ -57,6 +73,7 @@ class FormationProblem final : public Problem {
  private:
   Scenario scenario_;
   Eigen::VectorXd lower_, upper_;
+  Kernel kernel_;
 };
 
 }  // namespace apiary

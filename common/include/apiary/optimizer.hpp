@@ -142,6 +142,7 @@ struct RunResult {
   long long evaluations = 0;
   int cycles = 0;
   double wall_s = 0;
+  double optimizer_s = 0;  // of wall_s, the time spent in Ask() and Tell() (bookkeeping)
 };
 
 using ProgressFn = std::function<void(const TracePoint&)>;

@@ -39,6 +39,11 @@ void RunOptions::Register(CLI::App& cmd) {
   cmd.add_option("--threads", threads, "Evaluation threads (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
+  cmd.add_option("--kernel", kernel,
+                 "Evaluation kernel: auto (fastest on this CPU), scalar (the reference), sse2, "
+                 "avx2, avx512")
+      ->check(CLI::IsMember({"auto", "scalar", "sse2", "avx2", "avx512"}))
+      ->capture_default_str();
   cmd.add_option("--progress", progress, "Progress bar: auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();
@@ -64,6 +69,14 @@ std::string RunOptions::ResolveOptimizer(const OptimizerPreset& p) const {
     throw std::invalid_argument("--optimizer = '" + name + "': must be one of " + names);
   }
   return name;
+}
+
+Kernel RunOptions::ResolveKernel() const {
+  const Kernel k = ParseKernel(kernel);
+  if (!KernelSupported(k)) {
+    throw std::invalid_argument("--kernel = '" + kernel + "': this CPU does not support it");
+  }
+  return k;
 }
 
 int RunOptions::ResolveThreads() const {

@@ -17,9 +17,13 @@ namespace apiary::dds {
 namespace msg = apiary_msgs::msg::dds_;
 
 // ---- Problem ----
-msg::EvalProblem_ ProblemToMsg(const Scenario& s, std::uint32_t job_id);
+msg::EvalProblem_ ProblemToMsg(const Scenario& s, std::uint32_t job_id, Kernel kernel);
 // Rebuilds the scenario; throws ValidationError / std::invalid_argument if it is not valid.
 Scenario ProblemFromMsg(const msg::EvalProblem_& m);
+// The problem with the kernel the planner chose; throws std::invalid_argument if this CPU
+// cannot run it (a worker must not evaluate with another kernel: costs would differ in
+// their last bits, and so could the plan).
+FormationProblem FormationProblemFromMsg(const msg::EvalProblem_& m);
 
 // ---- Batches and results ----
 std::string CheckBatch(const msg::EvalBatch_& b, std::uint32_t job_id, int dimension);

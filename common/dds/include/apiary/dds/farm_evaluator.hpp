@@ -50,7 +50,7 @@ class FarmEvaluator final : public BatchEvaluator {
   ~FarmEvaluator() override;
 
   // Publishes the problem of a new job (transient local, so late workers get it too).
-  void SetProblem(const Scenario& scenario, std::uint32_t job_id);
+  void SetProblem(const FormationProblem& problem, std::uint32_t job_id);
   void Evaluate(const Problem& problem, const CandidateBatch& X,
                 std::vector<Objective>& out) override;
 

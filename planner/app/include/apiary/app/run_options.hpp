@@ -7,6 +7,7 @@
 #include <string>
 
 #include "apiary/config.hpp"
+#include "apiary/formation_problem.hpp"
 #include "apiary/optimizer.hpp"
 
 namespace apiary::app {
@@ -19,6 +20,7 @@ struct RunOptions {
   std::optional<long long> cycles, evaluations;
   int threads = 0;  // 0: all cores
   std::string progress = "auto";
+  std::string kernel = "auto";  // evaluation kernel: auto, scalar, sse2, avx2, avx512
 
   void Register(CLI::App& cmd);
   // The preset with command-line overrides applied; the budget; the optimiser's name.
@@ -26,6 +28,7 @@ struct RunOptions {
   Budget ResolveBudget(const OptimizerPreset& p) const;
   std::string ResolveOptimizer(const OptimizerPreset& p) const;
   int ResolveThreads() const;
+  Kernel ResolveKernel() const;
 };
 
 // The paper's parameters as built into the binary (identical to config/optimizers/paper.yaml).
