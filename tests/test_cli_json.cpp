@@ -52,8 +52,9 @@ TEST(PlanJson, HoldsEveryPartAndRoundTripsTheObjectiveExactly) {
   EXPECT_EQ(x, p.run.best_x);
   const Objective o = p.problem.Evaluate(x.data());
   EXPECT_EQ(app::ObjectiveToJson(o), doc["objective"]);
-  // The trajectory runs for as long as the rollout stayed inside the model.
-  EXPECT_DOUBLE_EQ(doc["trajectories"][0]["t_s"].back().get<double>(), o.time_in_model_s);
+  // The trajectory's samples run to the last whole step inside the model.
+  const double h = o.T / (5 * 20);
+  EXPECT_NEAR(doc["trajectories"][0]["t_s"].back().get<double>(), o.time_in_model_s, h);
 }
 
 std::string VectorError(const json& doc) {

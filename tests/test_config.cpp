@@ -152,7 +152,7 @@ TEST(ScenarioRules, InitialSpeedMustBeInsideTheModel) {
 }
 
 TEST(ScenarioRules, UnknownPenaltyModeIsAnError) {
-  EXPECT_EQ(ScenarioError(Edit(V5(), "mode: flat", "mode: steep")),
+  EXPECT_EQ(ScenarioError(Edit(V5(), "mode: graded", "mode: steep")),
             "v5.yaml:69: objective.nonphysical.mode = 'steep': must be flat or graded");
 }
 

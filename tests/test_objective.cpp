@@ -1,7 +1,9 @@
 // Objective parts on hand-built cases, and finiteness over the whole box.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "apiary/formation_problem.hpp"
 #include "apiary/rng.hpp"
@@ -87,6 +89,36 @@ TEST(Objective, GradedPenaltyFallsWithTimeInsideTheModel) {
   ASSERT_GT(late.time_in_model_s, early.time_in_model_s);
   EXPECT_LT(late.J, early.J);
   EXPECT_GE(late.J, s.objective.nonphysical_penalty);
+}
+
+TEST(Objective, GradedPenaltyIsMonotoneAndHasNoPlateaus) {
+  // Same T for all: the longer a rollout stays inside the model, the less it costs, and
+  // the exit time is interpolated within the failing step, so J varies continuously.
+  for (Kernel k : {Kernel::kScalar, FastestKernel()}) {
+    Scenario s = testing::TwoUavScenario();
+    s.cptd.segments = 5;
+    s.cptd.substeps = 20;
+    s.cptd.dt_max_s = 100;
+    s.objective.nonphysical_mode = NonphysicalMode::kGraded;
+    const FormationProblem p(s, k);
+    std::vector<std::pair<double, double>> tj;  // (time inside, J)
+    std::set<int> steps;
+    for (int m = 0; m <= 400; ++m) {
+      const double n = 2.0 + 18.0 * m / 400.0;  // pull-ups of growing load factor
+      const Objective o = p.Evaluate(testing::UniformPlan(p, 20000, n, 0.1, 40).data());
+      ASSERT_FALSE(o.in_model) << n;
+      ASSERT_TRUE(std::isfinite(o.J));
+      ASSERT_GE(o.J, s.objective.nonphysical_penalty);
+      ASSERT_LE(o.J, 2 * s.objective.nonphysical_penalty);
+      tj.emplace_back(o.time_in_model_s, o.J);
+      steps.insert(static_cast<int>(o.time_in_model_s / (40.0 / 20)));
+    }
+    std::sort(tj.begin(), tj.end());
+    for (std::size_t i = 1; i < tj.size(); ++i) EXPECT_LE(tj[i].second, tj[i - 1].second) << i;
+    std::set<double> distinct;
+    for (const auto& [t, J] : tj) distinct.insert(J);
+    EXPECT_GT(distinct.size(), 3 * steps.size()) << "graded J should vary within a step";
+  }
 }
 
 TEST(Objective, EveryCandidateInsideTheBoundsHasAFiniteCost) {

@@ -91,6 +91,7 @@ void BatchRollout(const Scenario& sc, const double* candidates, int count, Objec
     Vec sum_col = HALF * collision, sum_comm = HALF * comm;
     Vec last_col = collision, last_comm = comm;
     Vec steps = ZERO;
+    Vec exit_fraction = ZERO;
     auto alive = ZERO == ZERO;  // all lanes inside the model
 
     for (int p = 0; p < np && V::Any(alive); ++p) {
@@ -149,7 +150,9 @@ void BatchRollout(const Scenario& sc, const double* candidates, int count, Objec
           }
         }
         auto ok = alive;
+        Vec fexit = ONE;  // fraction of this step before a limit was crossed (lanes that fail)
         for (int i = 0; i < N; ++i) {
+          const Vec v_before = v[i], g_before = g[i];
           // Frozen lanes keep their state: the scalar rollout stops where it left the model.
           x[i] = alive ? x[i] + w6 * ax[i] : x[i];
           y[i] = alive ? y[i] + w6 * ay[i] : y[i];
@@ -157,8 +160,27 @@ void BatchRollout(const Scenario& sc, const double* candidates, int count, Objec
           v[i] = alive ? v[i] + w6 * av[i] : v[i];
           g[i] = alive ? g[i] + w6 * ag[i] : g[i];
           c[i] = alive ? c[i] + w6 * ac[i] : c[i];
-          ok = ok & (v[i] > VMIN) & (g[i] < GMAX) & (g[i] > NGMAX);  // false for NaN too
+          const auto v_ok = v[i] > VMIN;
+          const auto g_ok = (g[i] < GMAX) & (g[i] > NGMAX);
+          const auto uav_ok = v_ok & g_ok;  // false for NaN too
+          if (V::Any(alive & ~uav_ok)) {    // as detail::ExitFraction, per lane
+            const Vec a0 = g_before < ZERO ? -g_before : g_before, a1 = g[i] < ZERO ? -g[i] : g[i];
+            Vec f = ONE;
+            const Vec fv = (v_before - VMIN) / (v_before - v[i]);
+            f = v_ok ? f : (fv < f ? fv : f);
+            const auto a_ok = a1 < GMAX;
+            const Vec fg = (GMAX - a0) / (a1 - a0);
+            f = a_ok ? f : (fg < f ? fg : f);
+            f = f < ONE ? f : ONE;
+            f = f > ZERO ? f : ZERO;
+            const auto nan = (v[i] != v[i]) | (g[i] != g[i]);
+            f = nan ? ZERO : f;
+            const auto fails = alive & ~uav_ok;
+            fexit = fails ? (f < fexit ? f : fexit) : fexit;
+          }
+          ok = ok & uav_ok;
         }
+        exit_fraction = (alive & ~ok) ? fexit : exit_fraction;
         alive = ok;
         if (!V::Any(alive)) break;
         steps = alive ? steps + ONE : steps;
@@ -171,7 +193,7 @@ void BatchRollout(const Scenario& sc, const double* candidates, int count, Objec
       }
     }
     // Per lane: the same finish as the scalar rollout.
-    alignas(64) double a_dt[W], a_h[W], a_steps[W], a_sc[W], a_sm[W], a_lc[W], a_lm[W];
+    alignas(64) double a_dt[W], a_h[W], a_steps[W], a_sc[W], a_sm[W], a_lc[W], a_lm[W], a_fx[W];
     alignas(64) long long a_alive[W];
     V::Store(a_dt, dt);
     V::Store(a_h, h);
@@ -180,6 +202,7 @@ void BatchRollout(const Scenario& sc, const double* candidates, int count, Objec
     V::Store(a_sm, sum_comm);
     V::Store(a_lc, last_col);
     V::Store(a_lm, last_comm);
+    V::Store(a_fx, exit_fraction);
     V::StoreMask(a_alive, alive);
     std::vector<double> fx(static_cast<std::size_t>(N) * W), fy(fx.size()), fz(fx.size());
     for (int i = 0; i < N; ++i) {
@@ -196,7 +219,7 @@ void BatchRollout(const Scenario& sc, const double* candidates, int count, Objec
       }
       const RolloutTotals t{a_dt[l],         a_h[l],  static_cast<int>(a_steps[l]),
                             a_alive[l] != 0, a_sc[l], a_sm[l],
-                            a_lc[l],         a_lm[l]};
+                            a_lc[l],         a_lm[l], a_alive[l] != 0 ? 0.0 : a_fx[l]};
       out[g0 + l] = FinishObjective(sc, t, px.data(), py.data(), pz.data());
     }
   }

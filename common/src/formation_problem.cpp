@@ -21,7 +21,8 @@ Objective FinishObjective(const Scenario& sc, const RolloutTotals& t, const doub
 
   Objective o;
   o.T = sc.cptd.segments * t.dt_p;
-  o.time_in_model_s = t.steps_done * t.h;
+  // Up to the interpolated crossing of a limit, for a rollout that left the model.
+  o.time_in_model_s = (t.steps_done + t.exit_fraction) * t.h;
   o.in_model = t.in_model;
   const double L = os.length_unit_m;
   o.J1 = sum_collision * t.h / L;
@@ -46,8 +47,13 @@ Objective FinishObjective(const Scenario& sc, const RolloutTotals& t, const doub
       o.J3 = std::numeric_limits<double>::max();
       o.formation_error_m = std::numeric_limits<double>::max();
     }
+    // Graded: the time the rollout stayed inside, to the interpolated crossing of the limit,
+    // as a share of the manoeuvre; P for a rollout that nearly made it, 2P for one that
+    // left at once.
     const double P = os.nonphysical_penalty;
-    o.J = os.nonphysical_mode == NonphysicalMode::kFlat ? P : P * (2.0 - o.time_in_model_s / o.T);
+    o.J = os.nonphysical_mode == NonphysicalMode::kFlat
+              ? P
+              : P * (2.0 - std::min(1.0, o.time_in_model_s / o.T));
   }
   return o;
 }
@@ -160,6 +166,7 @@ Objective Rollout(const Scenario& sc, const double* x, int substeps, Recorder& r
   double last_collision = c0, last_comm = m0;
   bool in_model = true;
   int steps_done = 0;
+  double exit_fraction = 1.0;
   std::vector<SegmentControl> seg(N);
 
   for (int p = 0; p < np && in_model; ++p) {
@@ -169,9 +176,13 @@ Objective Rollout(const Scenario& sc, const double* x, int substeps, Recorder& r
     }
     for (int k = 0; k < substeps; ++k) {
       for (int i = 0; i < N; ++i) {
+        const UavState before = s[i];
         s[i] = Rk4(s[i], seg[i], g, kd, h);
         // Written so that NaN also counts as leaving the model.
         if (!(s[i].v > os.limits.v_min_mps && std::abs(s[i].gamma) < os.limits.gamma_max_rad)) {
+          exit_fraction =
+              std::min(exit_fraction,
+                       detail::ExitFraction(before.v, before.gamma, s[i].v, s[i].gamma, os.limits));
           in_model = false;
         }
       }
@@ -189,9 +200,10 @@ Objective Rollout(const Scenario& sc, const double* x, int substeps, Recorder& r
     py[i] = s[i].y;
     pz[i] = s[i].z;
   }
-  return detail::FinishObjective(
-      sc, {dt_p, h, steps_done, in_model, sum_collision, sum_comm, last_collision, last_comm},
-      px.data(), py.data(), pz.data());
+  return detail::FinishObjective(sc,
+                                 {dt_p, h, steps_done, in_model, sum_collision, sum_comm,
+                                  last_collision, last_comm, in_model ? 0.0 : exit_fraction},
+                                 px.data(), py.data(), pz.data());
 }
 
 }  // namespace

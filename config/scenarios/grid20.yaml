@@ -154,5 +154,5 @@ objective:
     v_min_mps: 1
     gamma_max_deg: 85.9437  # 1.5 rad
   nonphysical:
-    mode: flat            # a rollout that leaves the model costs `penalty`
+    mode: graded          # our choice: P (2 - time inside / T), docs/objective.md; `flat`: P
     penalty: 1.0e15
