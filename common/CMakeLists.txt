@@ -12,6 +12,7 @@ add_library(apiary_core
   src/pso.cpp
   src/ga.cpp
   src/hpsoga.cpp
+  src/cmaes.cpp
   src/batch_kernel_sse2.cpp
   src/batch_kernel_avx2.cpp
   src/batch_kernel_avx512.cpp

@@ -182,10 +182,20 @@ std::string PresetError(const std::string& text) {
   return "";
 }
 
-TEST(PresetFiles, PaperPresetHoldsTheBuiltInDefaults) {
+TEST(PresetFiles, TheApiaryAndPaperPresetsHoldTheBuiltInParameters) {
+  const OptimizerPreset apiary = LoadOptimizerPresetFile(kDir + "optimizers/apiary.yaml");
+  EXPECT_EQ(apiary.default_optimizer, "best");
+  EXPECT_EQ(apiary.evaluations.value_or(-1), 540300);
   const OptimizerPreset p = LoadOptimizerPresetFile(kDir + "optimizers/paper.yaml");
   const OptimizerSettings d;
   EXPECT_EQ(p.default_optimizer, "mabc");
+  EXPECT_EQ(p.settings.cmaes.population, d.cmaes.population);
+  EXPECT_EQ(p.settings.cmaes.sigma0, d.cmaes.sigma0);
+  EXPECT_EQ(p.settings.cmaes.max_restarts, d.cmaes.max_restarts);
+  EXPECT_EQ(p.settings.hybrid.sigma0, d.hybrid.sigma0);
+  EXPECT_EQ(p.settings.hybrid.sources, d.hybrid.sources);
+  EXPECT_EQ(p.settings.init.trim_fraction, 0.0);  // the paper's uniform initialisation
+  EXPECT_EQ(p.settings.init.trim_spread, d.init.trim_spread);
   EXPECT_EQ(p.cycles.value_or(-1), 600);
   EXPECT_FALSE(p.evaluations.has_value());
   EXPECT_EQ(p.settings.abc.food_sources, d.abc.food_sources);
@@ -211,24 +221,24 @@ TEST(PresetRules, MrAcceptsANumberOrPaper) {
   EXPECT_EQ(p.settings.abc.mr_max.value_or(-1), 0.5);
   EXPECT_EQ(
       PresetError(Edit(Paper(), "mr_max: paper", "mr_max: lots")),
-      "p.yaml:11: abc.mr_max = 'lots': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for "
+      "p.yaml:13: abc.mr_max = 'lots': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for "
       "mr_min, 2/D for mr_max)");
   EXPECT_EQ(PresetError(Edit(Paper(), "mr_max: paper", "mr_max: 1.5")),
-            "p.yaml:11: abc.mr_max: = 1.500000: must lie in (0, 1]");
+            "p.yaml:13: abc.mr_max: = 1.500000: must lie in (0, 1]");
 }
 
 TEST(PresetRules, BudgetNeedsExactlyOneKind) {
   EXPECT_EQ(PresetError(Edit(Paper(), "cycles: 600 ", "cycles: 600\n  evaluations: 5 ")),
-            "p.yaml:5: budget must give exactly one of cycles or evaluations");
+            "p.yaml:7: budget must give exactly one of cycles or evaluations");
 }
 
 TEST(PresetRules, ValuesOutOfRangeAndUnknownOptimizer) {
   EXPECT_EQ(PresetError(Edit(Paper(), "p_crossover: 0.9", "p_crossover: 1.9")),
-            "p.yaml:21: ga.p_crossover: = 1.900000: must lie in [0, 1]");
+            "p.yaml:23: ga.p_crossover: = 1.900000: must lie in [0, 1]");
   EXPECT_EQ(PresetError(Edit(Paper(), "food_sources: 300", "food_sources: 0")),
-            "p.yaml:7: abc.food_sources = 0: must lie in [1, 100000000]");
+            "p.yaml:9: abc.food_sources = 0: must lie in [1, 100000000]");
   EXPECT_EQ(PresetError(Edit(Paper(), "optimizer: mabc", "optimizer: sa")),
-            "p.yaml:3: optimizer = 'sa': not a known optimizer");
+            "p.yaml:5: optimizer = 'sa': not a known optimizer");
 }
 
 }  // namespace

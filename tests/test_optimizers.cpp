@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+
+#include "apiary/config.hpp"
 
 #include "../common/src/algorithms.hpp"
 #include "apiary/benchmark_functions.hpp"
@@ -28,6 +31,8 @@ OptimizerSettings SmallSettings() {
   s.ga.expected_cycles = 400;
   s.hpsoga.pso = s.pso;
   s.hpsoga.ga = s.ga;
+  s.cmaes.max_restarts = 2;         // batches of at most 4 lambda
+  s.hybrid.abc_evaluations = 2000;  // switch to CMA-ES early in these short runs
   return s;
 }
 
@@ -117,7 +122,7 @@ TEST_P(EachOptimizer, TellRejectsAWronglySizedBatch) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, EachOptimizer,
-                         ::testing::Values("mabc", "abc", "pso", "ga", "hpsoga"),
+                         ::testing::Values("mabc", "abc", "pso", "ga", "hpsoga", "cmaes", "hybrid"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(Abc, ModificationRateRunsFromMrMinForTheBestToMrMaxForTheWorst) {
@@ -183,13 +188,79 @@ TEST(Abc, ScoutReplacesAnExhaustedSource) {
   EXPECT_GT(single, 0);
 }
 
+TEST(Cmaes, SolvesRosenbrockAndSphereIn10dToATightTolerance) {
+  SerialEvaluator ev;
+  for (TestFunction f : {TestFunction::kRosenbrock, TestFunction::kSphere}) {
+    const TestFunctionProblem p(f, 10);
+    const RunResult r = RunOne("cmaes", p, 4, Budget::Evaluations(60000), ev, OptimizerSettings{});
+    EXPECT_LT(r.best.J, 1e-10) << p.name();
+  }
+}
+
+TEST(Cmaes, RestartsWithADoubledPopulation) {
+  // Ackley's many local minima stall a small population; IPOP then doubles it.
+  const TestFunctionProblem p(TestFunction::kAckley, 10);
+  OptimizerSettings s;
+  auto opt = MakeOptimizer("cmaes", s, p, 2);
+  SerialEvaluator ev;
+  std::vector<Objective> out;
+  std::set<long> sizes;
+  for (int k = 0; k < 6000 && sizes.size() < 2; ++k) {
+    const CandidateBatch& X = opt->Ask();
+    sizes.insert(X.cols());
+    ev.Evaluate(p, X, out);
+    opt->Tell(out);
+  }
+  ASSERT_GE(sizes.size(), 2u);
+  EXPECT_EQ(*sizes.rbegin(), 2 * *sizes.begin());  // 4 + 3 ln 10 = 10, then 20
+}
+
+TEST(PhysicsAwareInit, PutsTheInitialPopulationInsideTheModel) {
+  const FormationProblem p(
+      LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/paper_v5.yaml"));
+  auto in_model_share = [&](double trim) {
+    OptimizerSettings s;
+    s.init.trim_fraction = trim;
+    auto opt = MakeOptimizer("mabc", s, p, 3);
+    const CandidateBatch& X = opt->Ask();  // the initial colony
+    SerialEvaluator ev;
+    std::vector<Objective> out;
+    ev.Evaluate(p, X, out);
+    int in = 0;
+    for (const auto& o : out) in += o.in_model ? 1 : 0;
+    return static_cast<double>(in) / out.size();
+  };
+  // Uniform: almost all leave the model (99.6% in the team's reference measurement). Near
+  // trim: most stay inside (70% here; the rest are long manoeuvres whose small load-factor
+  // noise bends them into a stall).
+  const double none = in_model_share(0.0), all = in_model_share(1.0), half = in_model_share(0.5);
+  EXPECT_LT(none, 0.05);
+  EXPECT_GT(all, 0.5);
+  EXPECT_GT(half, 0.25);
+  EXPECT_LT(half, all);
+  EXPECT_GT(half, none);
+}
+
+TEST(BestPreset, GetsWithinAKilometreOfTheVAtATenthOfThePaperBudget) {
+  const FormationProblem p(
+      LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/paper_v5.yaml"));
+  OptimizerSettings s;
+  s.hybrid.abc_evaluations = 16200;  // 30% of the budget, as apiary plan sets it
+  ThreadPoolEvaluator ev(2);
+  const RunResult r = RunOne("best", p, 1, Budget::Evaluations(54000), ev, s);
+  EXPECT_LT(r.best.formation_error_m, 1000) << r.best.formation_error_m;
+  EXPECT_TRUE(r.best.feasible());
+}
+
 TEST(Optimizers, UnknownNameAndBadSettingsAreClearErrors) {
   const TestFunctionProblem f(TestFunction::kSphere, 3);
   try {
     MakeOptimizer("de", OptimizerSettings{}, f, 1);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "optimizer = 'de': must be one of mabc, abc, pso, ga, hpsoga");
+    EXPECT_STREQ(
+        e.what(),
+        "optimizer = 'de': must be one of mabc, abc, pso, ga, hpsoga, cmaes, hybrid, best");
   }
   OptimizerSettings s;
   s.abc.food_sources = 1;

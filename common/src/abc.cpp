@@ -34,6 +34,20 @@ double Abc::ModificationRate(double J, double J_min, double J_max, double mr_min
   return mr_min + (mr_max - mr_min) * r;
 }
 
+std::vector<Eigen::VectorXd> Abc::BestSources(int k) const {
+  std::vector<int> order(obj_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return obj_[a].J < obj_[b].J; });
+  std::vector<Eigen::VectorXd> out;
+  for (int i : order) {
+    if (static_cast<int>(out.size()) >= k) break;
+    bool seen = false;
+    for (const auto& x : out) seen = seen || x == foods_.col(i);
+    if (!seen) out.push_back(foods_.col(i));
+  }
+  return out;
+}
+
 void Abc::EmployedCandidate(int i, Eigen::Ref<Eigen::VectorXd> out) {
   out = foods_.col(i);
   const int k = rng_.IndexOtherThan(s_.food_sources, i);
@@ -96,7 +110,7 @@ const CandidateBatch& Abc::Ask() {
       batch_.resize(dim_, s_.food_sources);
       target_.resize(s_.food_sources);
       for (int i = 0; i < s_.food_sources; ++i) {
-        RandomPoint(batch_.col(i));
+        InitialPoint(i, s_.food_sources, batch_.col(i));
         target_[i] = i;
       }
       break;

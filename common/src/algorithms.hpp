@@ -1,6 +1,7 @@
 // The optimisers behind MakeOptimizer (private to the core library).
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "apiary/optimizer.hpp"
@@ -18,6 +19,8 @@ class Abc final : public Optimizer {
   // Eq. 24 generalised to [mr_min, mr_max]; exposed for tests.
   static double ModificationRate(double J, double J_min, double J_max, double mr_min,
                                  double mr_max);
+  // The k best distinct food sources (real coordinates), best first.
+  std::vector<Eigen::VectorXd> BestSources(int k) const;
 
  private:
   enum class Phase { kInit, kEmployed, kOnlooker, kScout };
@@ -89,6 +92,56 @@ class Hpsoga final : public Pso {
   void AfterMove() override;
   HpsogaSettings h_;
   std::vector<int> pool_;
+};
+
+}  // namespace apiary::detail
+
+namespace apiary::detail {
+
+// CMA-ES with IPOP restarts (CmaesSettings). Works in the box normalised to [0, 1]^D; a
+// sample is reflected into the box and the reflected point is used for the update.
+class Cmaes final : public Optimizer {
+ public:
+  Cmaes(const Problem& problem, const CmaesSettings& s, std::uint64_t seed);
+  std::string name() const override { return "cmaes"; }
+  const CandidateBatch& Ask() override;
+  void Tell(const std::vector<Objective>& results) override;
+  // Means for the first runs (real coordinates): run k starts from point k, with `sigma0`;
+  // later runs start from InitialPoint with the settings' sigma0.
+  void SetStartPoints(std::vector<Eigen::VectorXd> points, double sigma0);
+  int restarts() const { return restarts_; }
+
+ private:
+  void StartRun();
+  void UpdateEigen();
+
+  CmaesSettings s_;
+  int lambda_ = 0, mu_ = 0, restarts_ = 0;
+  bool running_ = false;
+  Eigen::VectorXd weights_;
+  double mueff_ = 0, cs_ = 0, ds_ = 0, cc_ = 0, c1_ = 0, cmu_ = 0, chin_ = 0, sigma_ = 0;
+  Eigen::VectorXd mean_, ps_, pc_, eig_d_;
+  Eigen::MatrixXd C_, B_, U_;  // U_: normalised samples (dim x lambda)
+  CandidateBatch X_;
+  int gen_ = 0, eigen_gen_ = 0;
+  std::vector<double> best_history_;
+  std::vector<Eigen::VectorXd> starts_;
+  double start_sigma_ = 0;
+};
+
+// The modified ABC, then CMA-ES from its best sources (HybridSettings).
+class Hybrid final : public Optimizer {
+ public:
+  Hybrid(const Problem& problem, const OptimizerSettings& s, std::uint64_t seed);
+  std::string name() const override { return "hybrid"; }
+  const CandidateBatch& Ask() override;
+  void Tell(const std::vector<Objective>& results) override;
+
+ private:
+  HybridSettings h_;
+  std::unique_ptr<Abc> abc_;
+  std::unique_ptr<Cmaes> cma_;
+  int abc_cycles_ = 0;
 };
 
 }  // namespace apiary::detail

@@ -334,6 +334,27 @@ Trajectory FormationProblem::Simulate(const Eigen::VectorXd& x, int substeps) co
   return traj;
 }
 
+bool FormationProblem::SampleNearTrim(Rng& rng, double spread,
+                                      Eigen::Ref<Eigen::VectorXd> x) const {
+  const Scenario& sc = scenario_;
+  for (int i = 0; i < sc.num_uavs(); ++i) {
+    const UavState& s0 = sc.uavs[i].initial;
+    const double thrust =
+        sc.airframe.drag_factor() * s0.v * s0.v + sc.airframe.weight_n * std::sin(s0.gamma);
+    for (int p = 0; p < sc.cptd.segments; ++p) {
+      const double phi = spread * rng.Normal();
+      x[index(i, p, 0)] = thrust * (1 + spread * rng.Normal());
+      // n cos(phi) = cos(gamma) keeps gamma' = 0; its noise is a twentieth of the others'
+      // (an n error of 1% already bends the path by ~0.5 deg/s at 200 m/s).
+      x[index(i, p, 1)] = std::cos(s0.gamma) / std::cos(phi) * (1 + 0.05 * spread * rng.Normal());
+      x[index(i, p, 2)] = phi;
+    }
+  }
+  x[dt_index()] = rng.Uniform(sc.cptd.dt_min_s, sc.cptd.dt_max_s);
+  for (int j = 0; j < dimension(); ++j) x[j] = std::min(std::max(x[j], lower_[j]), upper_[j]);
+  return true;
+}
+
 ControlPlan FormationProblem::Decode(const Eigen::VectorXd& x) const {
   if (x.size() != dimension()) {
     throw std::invalid_argument("decision vector has " + std::to_string(x.size()) +

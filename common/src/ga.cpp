@@ -24,7 +24,7 @@ Ga::Ga(const Problem& problem, const GaSettings& s, std::uint64_t seed)
 
 const CandidateBatch& Ga::Ask() {
   if (!initialised_ && evaluations() == 0) {
-    for (int p = 0; p < s_.population; ++p) RandomPoint(batch_.col(p));
+    for (int p = 0; p < s_.population; ++p) InitialPoint(p, s_.population, batch_.col(p));
   }
   return batch_;
 }

@@ -10,7 +10,11 @@
 namespace apiary {
 
 Optimizer::Optimizer(const Problem& problem, std::uint64_t seed)
-    : lo_(problem.lower()), hi_(problem.upper()), dim_(problem.dimension()), rng_(seed) {
+    : problem_(problem),
+      lo_(problem.lower()),
+      hi_(problem.upper()),
+      dim_(problem.dimension()),
+      rng_(seed) {
   best_x_ = Eigen::VectorXd::Zero(dim_);
 }
 
@@ -26,6 +30,11 @@ void Optimizer::RandomPoint(Eigen::Ref<Eigen::VectorXd> x) {
   for (int j = 0; j < dim_; ++j) x[j] = lo_[j] + rng_.Uniform() * (hi_[j] - lo_[j]);
 }
 
+void Optimizer::InitialPoint(int k, int n, Eigen::Ref<Eigen::VectorXd> x) {
+  if (k < init_.trim_fraction * n && problem_.SampleNearTrim(rng_, init_.trim_spread, x)) return;
+  RandomPoint(x);
+}
+
 void Optimizer::Clip(Eigen::Ref<Eigen::VectorXd> x) const {
   for (int j = 0; j < dim_; ++j) x[j] = std::min(std::max(x[j], lo_[j]), hi_[j]);
 }
@@ -39,7 +48,8 @@ void Optimizer::CheckTell(const std::vector<Objective>& results,
 }
 
 const std::vector<std::string>& OptimizerNames() {
-  static const std::vector<std::string> names = {"mabc", "abc", "pso", "ga", "hpsoga"};
+  static const std::vector<std::string> names = {"mabc",   "abc",   "pso",    "ga",
+                                                 "hpsoga", "cmaes", "hybrid", "best"};
   return names;
 }
 
@@ -86,10 +96,36 @@ void ValidateSettings(const OptimizerSettings& s) {
   }
   ValidatePso(s.pso, "pso");
   ValidateGa(s.ga, "ga");
+  RequireInt(s.cmaes.population >= 0, "cmaes.population", s.cmaes.population,
+             "must be >= 0 (0: 4 + 3 ln D)");
+  RequireReal(s.cmaes.sigma0 > 0 && s.cmaes.sigma0 <= 1, "cmaes.sigma0", s.cmaes.sigma0,
+              "must lie in (0, 1]");
+  RequireInt(s.cmaes.max_restarts >= 0, "cmaes.max_restarts", s.cmaes.max_restarts, "must be >= 0");
+  RequireReal(s.hybrid.sigma0 > 0 && s.hybrid.sigma0 <= 1, "hybrid.sigma0", s.hybrid.sigma0,
+              "must lie in (0, 1]");
+  RequireInt(s.hybrid.sources >= 1, "hybrid.sources", s.hybrid.sources, "must be >= 1");
+  RequireInt(s.hybrid.abc_evaluations >= 0, "hybrid.abc_evaluations", s.hybrid.abc_evaluations,
+             "must be >= 0");
+  RequireReal(s.init.trim_fraction >= 0 && s.init.trim_fraction <= 1, "init.trim_fraction",
+              s.init.trim_fraction, "must lie in [0, 1]");
+  RequireReal(s.init.trim_spread >= 0 && s.init.trim_spread <= 10, "init.trim_spread",
+              s.init.trim_spread, "must lie in [0, 10]");
   ValidatePso(s.hpsoga.pso, "hpsoga.pso");
   ValidateGa(s.hpsoga.ga, "hpsoga.ga");
   RequireReal(s.hpsoga.p_breed >= 0 && s.hpsoga.p_breed <= 1, "hpsoga.p_breed", s.hpsoga.p_breed,
               "must lie in [0, 1]");
+}
+
+OptimizerSettings BestSettings(const OptimizerSettings& s) {
+  OptimizerSettings b = s;
+  b.abc = AbcSettings{};  // the paper's colony
+  b.cmaes = CmaesSettings{};
+  b.init = InitSettings{};  // uniform: measured no better with trim (docs/results.md)
+  b.hybrid.sigma0 = 0.05;
+  b.hybrid.sources = 8;
+  b.ga = s.ga;
+  // abc_evaluations comes from the caller's budget (FitBudget), as for "hybrid".
+  return b;
 }
 
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const OptimizerSettings& s,
@@ -98,11 +134,26 @@ std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const Optimize
   if (name == "mabc" || name == "abc") {
     AbcSettings a = s.abc;
     a.modified = (name == "mabc");
-    return std::make_unique<detail::Abc>(problem, a, seed);
+    auto abc = std::make_unique<detail::Abc>(problem, a, seed);
+    abc->set_init(s.init);
+    return abc;
   }
-  if (name == "pso") return std::make_unique<detail::Pso>(problem, s.pso, seed);
-  if (name == "ga") return std::make_unique<detail::Ga>(problem, s.ga, seed);
-  if (name == "hpsoga") return std::make_unique<detail::Hpsoga>(problem, s.hpsoga, seed);
+  std::unique_ptr<Optimizer> opt;
+  if (name == "pso") opt = std::make_unique<detail::Pso>(problem, s.pso, seed);
+  if (name == "ga") opt = std::make_unique<detail::Ga>(problem, s.ga, seed);
+  if (name == "hpsoga") opt = std::make_unique<detail::Hpsoga>(problem, s.hpsoga, seed);
+  if (name == "cmaes") opt = std::make_unique<detail::Cmaes>(problem, s.cmaes, seed);
+  if (name == "hybrid") opt = std::make_unique<detail::Hybrid>(problem, s, seed);
+  if (name == "best") {
+    const OptimizerSettings b = BestSettings(s);
+    opt = std::make_unique<detail::Hybrid>(problem, b, seed);
+    opt->set_init(b.init);
+    return opt;
+  }
+  if (opt) {
+    opt->set_init(s.init);
+    return opt;
+  }
   std::string all;
   for (const auto& n : OptimizerNames()) all += (all.empty() ? "" : ", ") + n;
   throw std::invalid_argument("optimizer = '" + name + "': must be one of " + all);

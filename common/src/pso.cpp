@@ -16,7 +16,7 @@ Pso::Pso(const Problem& problem, const PsoSettings& s, std::uint64_t seed)
 const CandidateBatch& Pso::Ask() {
   if (!initialised_ && cycles_ == 0 && evaluations() == 0) {
     for (int p = 0; p < s_.particles; ++p) {
-      RandomPoint(x_.col(p));
+      InitialPoint(p, s_.particles, x_.col(p));
       for (int j = 0; j < dim_; ++j) v_(j, p) = rng_.Uniform(-vmax_[j], vmax_[j]);
     }
   }

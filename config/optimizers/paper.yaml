@@ -1,6 +1,8 @@
-# The paper's optimiser parameters (Section 4 and Table 4): the same values `apiary` has
-# built in. Copy and edit, then pass --preset FILE. Every key is required (docs/configuration.md).
-optimizer: mabc            # the default algorithm: the paper's modified ABC
+# The paper-faithful preset: the paper's optimiser parameters (Section 4 and Table 4), its
+# modified ABC as the default algorithm, no physics-aware initialisation.
+#   apiary plan --preset config/optimizers/paper.yaml ...
+# Every key is required (docs/configuration.md).
+optimizer: mabc            # the paper's modified ABC
 budget:
   cycles: 600              # T_p (Section 4); give `evaluations: N` instead for an equal-cost budget
 abc:                       # used by both `abc` (basic) and `mabc` (modified)
@@ -24,3 +26,14 @@ ga:                        # Table 4
   rho: 1                   # our reading: the exponent of non-uniform mutation
 hpsoga:                    # Table 4: "P = 0.5, the rest are same as GA and PSO"
   p_breed: 0.5             # our reading: P is the breeding probability
+cmaes:                     # Apiary's addition (not in the paper): IPOP-CMA-ES
+  population: 0            # lambda; 0: 4 + 3 ln D (17 for the V5)
+  sigma0: 0.3              # initial step, in units of each variable's range
+  restarts: true           # IPOP: restart with a doubled population on stagnation
+  max_restarts: 20
+hybrid:                    # Apiary's addition: modified ABC for 30% of the budget, then CMA-ES
+  sigma0: 0.05             # CMA-ES step around each of the ABC's best sources
+  sources: 8               # ABC sources kept as CMA-ES restart points
+init:                      # physics-aware initialisation, for every optimiser
+  trim_fraction: 0         # share of the initial population drawn near trim (0: the paper's uniform)
+  trim_spread: 0.2

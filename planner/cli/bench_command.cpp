@@ -94,7 +94,7 @@ void RunBench(const BenchArgs& a) {
   nlohmann::json runs = nlohmann::json::array();
   if (!a.skip_runs) {
     const FormationProblem problem(LoadScenarioFile(a.scenarios.front()), batch);
-    const OptimizerPreset preset = PaperPreset();
+    const OptimizerPreset preset = DefaultPreset();
     std::printf(
         "\nmodified ABC, paper budget (N_f = 300, N_p = 600, %lld cycles) on %s, %s kernel:\n",
         a.run_cycles, problem.name().c_str(), KernelName(batch).c_str());

@@ -12,12 +12,13 @@
 namespace apiary::cli {
 
 using app::FitGaHorizon;
-using app::PaperPreset;
+using app::DefaultPreset;
 using app::RunOptions;
 
 void AddPlanCommand(CLI::App& app);
 void AddEvaluateCommand(CLI::App& app);
 void AddFunctionsCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+void AddCompareCommand(CLI::App& app);
 
 }  // namespace apiary::cli

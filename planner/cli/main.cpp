@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   apiary::cli::AddEvaluateCommand(app);
   apiary::cli::AddFunctionsCommand(app);
   apiary::cli::AddBenchCommand(app);
+  apiary::cli::AddCompareCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

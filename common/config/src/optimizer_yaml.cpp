@@ -74,6 +74,29 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   auto h = r.Map("hpsoga");
   s.hpsoga.p_breed = h.Real("p_breed");
   h.Finish();
+
+  auto c = r.Map("cmaes");
+  const long long pop = c.Int("population");
+  if (pop < 0 || pop > 1000000)
+    c.Fail("population", "= " + std::to_string(pop) + ": must lie in [0, 1000000] (0: 4 + 3 ln D)");
+  s.cmaes.population = static_cast<int>(pop);
+  s.cmaes.sigma0 = c.Real("sigma0");
+  s.cmaes.restarts = c.Bool("restarts");
+  const long long mr = c.Int("max_restarts");
+  if (mr < 0 || mr > 30)
+    c.Fail("max_restarts", "= " + std::to_string(mr) + ": must lie in [0, 30]");
+  s.cmaes.max_restarts = static_cast<int>(mr);
+  c.Finish();
+
+  auto hy = r.Map("hybrid");
+  s.hybrid.sigma0 = hy.Real("sigma0");
+  s.hybrid.sources = Count(hy, "sources");
+  hy.Finish();
+
+  auto in = r.Map("init");
+  s.init.trim_fraction = in.Real("trim_fraction");
+  s.init.trim_spread = in.Real("trim_spread");
+  in.Finish();
   s.hpsoga.pso = s.pso;  // "the rest are same as GA and PSO" (Table 4)
   s.hpsoga.ga = s.ga;
   r.Finish();

@@ -56,6 +56,10 @@ class FormationProblem final : public Problem {
   Objective Evaluate(const double* x) const override;
   void EvaluateRange(const CandidateBatch& X, int begin, int end, Objective* out) const override;
   Kernel kernel() const { return kernel_; }
+  // Trim of each UAV's start (thrust = drag + W sin(gamma), n cos(phi) = cos(gamma)), in
+  // every segment: roll ~ N(0, spread) rad, thrust x (1 + spread N(0, 1)), load factor
+  // x (1 + spread / 20 N(0, 1)); dt_p uniform in its bounds; clipped to the box.
+  bool SampleNearTrim(Rng& rng, double spread, Eigen::Ref<Eigen::VectorXd> x) const override;
 
   const Scenario& scenario() const { return scenario_; }
   // Index of control c (0 = F, 1 = n, 2 = phi) of UAV i in segment p.

@@ -18,9 +18,17 @@
 
 namespace apiary {
 
+// Physics-aware initialisation, for every optimiser: a share of the initial population (and
+// of CMA-ES's restart means) drawn near trim (Problem::SampleNearTrim), the rest uniform.
+struct InitSettings {
+  double trim_fraction = 0;  // 0: all uniform (the paper's Eq. 23)
+  double trim_spread = 0.2;  // relative noise around trim
+};
+
 class Optimizer {
  public:
   Optimizer(const Problem& problem, std::uint64_t seed);
+  void set_init(const InitSettings& init) { init_ = init; }
   virtual ~Optimizer() = default;
 
   virtual std::string name() const = 0;
@@ -42,12 +50,17 @@ class Optimizer {
   void CountEvaluations(long long n) { evaluations_ += n; }
   // A uniformly random point of the box.
   void RandomPoint(Eigen::Ref<Eigen::VectorXd> x);
+  // Member k of an initial population of n: near trim for the first trim_fraction * n
+  // members if the problem supports it, else uniform.
+  void InitialPoint(int k, int n, Eigen::Ref<Eigen::VectorXd> x);
   void Clip(Eigen::Ref<Eigen::VectorXd> x) const;
   void CheckTell(const std::vector<Objective>& results, const CandidateBatch& asked) const;
 
+  const Problem& problem_;
   const Eigen::VectorXd lo_, hi_;
   const int dim_;
   Rng rng_;
+  InitSettings init_;
   int cycles_ = 0;
 
  private:
@@ -102,18 +115,47 @@ struct HpsogaSettings {
   double p_breed = 0.5;  // the paper's P
 };
 
+// CMA-ES (Hansen's (mu/mu_w, lambda)-CMA-ES) in the box normalised to [0, 1]^D, samples
+// reflected into the box, with IPOP restarts (Auger & Hansen 2005): on stagnation the
+// population doubles and the search restarts from a new initial point.
+struct CmaesSettings {
+  int population = 0;      // lambda; 0: 4 + floor(3 ln D)
+  double sigma0 = 0.3;     // initial step size, in units of each variable's range
+  bool restarts = true;    // IPOP
+  double tol_x = 1e-11;    // restart when sigma * max axis < tol_x (normalised)
+  double tol_fun = 1e-12;  // ... or the best J of recent generations spans < tol_fun (relative)
+  int max_restarts = 20;
+};
+
+// The modified ABC for a share of the budget, then CMA-ES refining its best sources: the
+// first restart from the best source, each later one from the next-best distinct source.
+struct HybridSettings {
+  long long abc_evaluations = 162000;  // the ABC phase (the caller sets it from the budget)
+  double sigma0 = 0.05;                // CMA-ES step size around an ABC source (normalised)
+  int sources = 8;                     // best ABC sources kept as restart points
+};
+
 struct OptimizerSettings {
   AbcSettings abc;  // used by "abc" (forced modified = false) and "mabc"
   PsoSettings pso;
   GaSettings ga;
   HpsogaSettings hpsoga;
+  CmaesSettings cmaes;
+  HybridSettings hybrid;
+  InitSettings init;  // for every optimiser (the paper's: off)
 };
 
-// Names: "mabc" (the paper's modified ABC), "abc", "pso", "ga", "hpsoga".
+// Names: "mabc" (the paper's modified ABC), "abc", "pso", "ga", "hpsoga", "cmaes",
+// "hybrid" (modified ABC + CMA-ES), and "best" (Apiary's recommended preset, see
+// docs/optimizers.md).
 const std::vector<std::string>& OptimizerNames();
 // Throws std::invalid_argument for an unknown name or invalid settings.
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const OptimizerSettings& s,
                                          const Problem& problem, std::uint64_t seed);
+// The settings "best" runs with: the hybrid (paper's modified ABC for 30% of the budget,
+// then IPOP-CMA-ES from its best sources) with the default parameters; only
+// hybrid.abc_evaluations (set from the budget) is taken from `s`.
+OptimizerSettings BestSettings(const OptimizerSettings& s);
 // Checks every field; throws ValidationError naming the first broken rule.
 void ValidateSettings(const OptimizerSettings& s);
 

@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include "apiary/rng.hpp"
+
 namespace apiary {
 
 // One evaluation's result. For the formation problem every part is filled; a benchmark
@@ -38,6 +40,9 @@ class Problem {
   // Evaluates columns [begin, end) of X into out[0 .. end-begin). The default calls
   // Evaluate per column; a problem with a faster batch kernel overrides it.
   virtual void EvaluateRange(const CandidateBatch& X, int begin, int end, Objective* out) const;
+  // A candidate near trim (physics-aware initialisation), drawn with `rng` at relative
+  // spread `spread`; false if the problem has no notion of trim (the default).
+  virtual bool SampleNearTrim(Rng& rng, double spread, Eigen::Ref<Eigen::VectorXd> x) const;
 };
 
 }  // namespace apiary

@@ -5,16 +5,25 @@
 
 namespace apiary::app {
 
-OptimizerPreset PaperPreset() {
+OptimizerPreset DefaultPreset() {
   OptimizerPreset p;
-  p.default_optimizer = "mabc";
-  p.cycles = 600;
+  p.default_optimizer = "best";  // config/optimizers/apiary.yaml
+  // The paper's budget in evaluations (600 cycles of 300 + 600 bees, plus the initial 300),
+  // so that optimisers whose cycles differ in cost get the same.
+  p.evaluations = 540300;
   p.settings.hpsoga.pso = p.settings.pso;
   p.settings.hpsoga.ga = p.settings.ga;
   return p;
 }
 
 void FitGaHorizon(OptimizerSettings& s, const Budget& budget) {
+  // The hybrid's ABC phase: 30% of the evaluation budget (cycles: as the ABC would spend).
+  const double abc_per_cycle = s.abc.food_sources + s.abc.onlookers;
+  const double evals =
+      budget.kind == Budget::Kind::kEvaluations
+          ? static_cast<double>(budget.amount)
+          : static_cast<double>(budget.amount) * abc_per_cycle + s.abc.food_sources;
+  s.hybrid.abc_evaluations = static_cast<long long>(0.3 * evals);
   long long cycles = budget.amount;
   if (budget.kind == Budget::Kind::kEvaluations) cycles = budget.amount / s.ga.population;
   s.ga.expected_cycles = static_cast<int>(std::max(1LL, std::min(cycles, 100000000LL)));
@@ -27,8 +36,9 @@ void RunOptions::Register(CLI::App& cmd) {
   std::string names;
   for (const auto& n : OptimizerNames()) names += (names.empty() ? "" : ", ") + n;
   cmd.add_option("--optimizer", optimizer,
-                 "Optimiser: " + names + " (default: the preset's, mabc)");
-  cmd.add_option("--preset", preset, "Optimiser preset YAML (default: the paper's, built in)")
+                 "Optimiser: " + names + " (default: the preset's, best)");
+  cmd.add_option("--preset", preset,
+                 "Optimiser preset YAML (default: config/optimizers/apiary.yaml, built in)")
       ->check(CLI::ExistingFile);
   cmd.add_option("--seed", seed, "Random seed")->capture_default_str();
   auto* c = cmd.add_option("--cycles", cycles, "Budget in cycles (default: the preset's, 600)")
@@ -50,7 +60,7 @@ void RunOptions::Register(CLI::App& cmd) {
 }
 
 OptimizerPreset RunOptions::ResolvePreset() const {
-  return preset.empty() ? PaperPreset() : LoadOptimizerPresetFile(preset);
+  return preset.empty() ? DefaultPreset() : LoadOptimizerPresetFile(preset);
 }
 
 Budget RunOptions::ResolveBudget(const OptimizerPreset& p) const {

@@ -31,8 +31,9 @@ struct RunOptions {
   Kernel ResolveKernel() const;
 };
 
-// The paper's parameters as built into the binary (identical to config/optimizers/paper.yaml).
-OptimizerPreset PaperPreset();
+// The built-in preset (identical to config/optimizers/apiary.yaml): optimizer `best`, the
+// paper's parameters for every algorithm.
+OptimizerPreset DefaultPreset();
 // Sets the horizon of the GA's non-uniform mutation from the budget.
 void FitGaHorizon(OptimizerSettings& s, const Budget& budget);
 
