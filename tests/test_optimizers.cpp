@@ -228,7 +228,7 @@ TEST(PhysicsAwareInit, PutsTheInitialPopulationInsideTheModel) {
     ev.Evaluate(p, X, out);
     int in = 0;
     for (const auto& o : out) in += o.in_model ? 1 : 0;
-    return static_cast<double>(in) / out.size();
+    return static_cast<double>(in) / static_cast<double>(out.size());
   };
   // Uniform: almost all leave the model (99.6% in the team's reference measurement). Near
   // trim: most stay inside (70% here; the rest are long manoeuvres whose small load-factor
