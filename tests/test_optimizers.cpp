@@ -245,7 +245,6 @@ TEST(BestPreset, GetsWithinAKilometreOfTheVAtATenthOfThePaperBudget) {
   const FormationProblem p(
       LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/paper_v5.yaml"));
   OptimizerSettings s;
-  s.hybrid.abc_evaluations = 16200;  // 30% of the budget, as apiary plan sets it
   ThreadPoolEvaluator ev(2);
   const RunResult r = RunOne("best", p, 1, Budget::Evaluations(54000), ev, s);
   EXPECT_LT(r.best.formation_error_m, 1000) << r.best.formation_error_m;

@@ -117,14 +117,13 @@ void ValidateSettings(const OptimizerSettings& s) {
 }
 
 OptimizerSettings BestSettings(const OptimizerSettings& s) {
+  // IPOP-CMA-ES with its default parameters and uniform initialisation: the only algorithm
+  // that met every target of the comparison (docs/results.md): at the paper's budget the
+  // formation in 20/20 seeds on the V5, line5 and tri7, and at a tenth of it in 17/20 on the
+  // V5. (The hybrid finds shorter manoeuvres at the full budget but needs all of it.)
   OptimizerSettings b = s;
-  b.abc = AbcSettings{};  // the paper's colony
   b.cmaes = CmaesSettings{};
-  b.init = InitSettings{};  // uniform: measured no better with trim (docs/results.md)
-  b.hybrid.sigma0 = 0.05;
-  b.hybrid.sources = 8;
-  b.ga = s.ga;
-  // abc_evaluations comes from the caller's budget (FitBudget), as for "hybrid".
+  b.init = InitSettings{};
   return b;
 }
 
@@ -146,7 +145,7 @@ std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const Optimize
   if (name == "hybrid") opt = std::make_unique<detail::Hybrid>(problem, s, seed);
   if (name == "best") {
     const OptimizerSettings b = BestSettings(s);
-    opt = std::make_unique<detail::Hybrid>(problem, b, seed);
+    opt = std::make_unique<detail::Cmaes>(problem, b.cmaes, seed);
     opt->set_init(b.init);
     return opt;
   }

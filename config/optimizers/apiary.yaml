@@ -3,7 +3,7 @@
 # the paper's parameters for every other algorithm. `--optimizer mabc` (or
 # --preset config/optimizers/paper.yaml) gives the paper-faithful run.
 # Every key is required (docs/configuration.md).
-optimizer: best            # the modified ABC, then IPOP-CMA-ES from its best sources
+optimizer: best            # IPOP-CMA-ES with its default parameters (docs/results.md)
 budget:
   evaluations: 540300      # the paper's budget (T_p = 600 cycles of the ABC) as an equal cost for all
 abc:                       # used by both `abc` (basic) and `mabc` (modified)

@@ -152,9 +152,8 @@ const std::vector<std::string>& OptimizerNames();
 // Throws std::invalid_argument for an unknown name or invalid settings.
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const OptimizerSettings& s,
                                          const Problem& problem, std::uint64_t seed);
-// The settings "best" runs with: the hybrid (paper's modified ABC for 30% of the budget,
-// then IPOP-CMA-ES from its best sources) with the default parameters; only
-// hybrid.abc_evaluations (set from the budget) is taken from `s`.
+// The settings "best" runs with: IPOP-CMA-ES with its default parameters and uniform
+// initialisation (chosen by the comparison in docs/results.md).
 OptimizerSettings BestSettings(const OptimizerSettings& s);
 // Checks every field; throws ValidationError naming the first broken rule.
 void ValidateSettings(const OptimizerSettings& s);
