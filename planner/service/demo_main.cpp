@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
     std::optional<msg::PlannerStatus_> done;
     std::map<int, msg::AgentReport_> arrived;
     std::vector<msg::AgentReport_> breaches, rejections;
-    int last_cycle = -1;
+    auto last_line = std::chrono::steady_clock::now();
     bool failed = false;
     std::string why;
     while (!service::StopRequested()) {
@@ -139,8 +139,9 @@ int main(int argc, char** argv) {
           failed = true;
           why = "planner: " + s->message();
         }
-        if (s->phase() == kOptimising && static_cast<int>(s->cycle()) >= last_cycle + 50) {
-          last_cycle = static_cast<int>(s->cycle());
+        // A progress line every 5 s of wall time.
+        if (s->phase() == kOptimising && std::chrono::steady_clock::now() - last_line > 5s) {
+          last_line = std::chrono::steady_clock::now();
           std::printf("demo: planner cycle %u, best J %.6g, %.0f evaluations/s, %u workers\n",
                       s->cycle(), s->best_j(), s->evaluations_per_s(), s->workers());
           std::fflush(stdout);
