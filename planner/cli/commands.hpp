@@ -11,8 +11,8 @@
 
 namespace apiary::cli {
 
-using app::FitGaHorizon;
 using app::DefaultPreset;
+using app::FitGaHorizon;
 using app::RunOptions;
 
 void AddPlanCommand(CLI::App& app);
