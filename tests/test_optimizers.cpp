@@ -190,10 +190,16 @@ TEST(Abc, ScoutReplacesAnExhaustedSource) {
 
 TEST(Cmaes, SolvesRosenbrockAndSphereIn10dToATightTolerance) {
   SerialEvaluator ev;
-  for (TestFunction f : {TestFunction::kRosenbrock, TestFunction::kSphere}) {
-    const TestFunctionProblem p(f, 10);
-    const RunResult r = RunOne("cmaes", p, 4, Budget::Evaluations(60000), ev, OptimizerSettings{});
-    EXPECT_LT(r.best.J, 1e-10) << p.name();
+  for (const char* name : {"cmaes", "best", "hybrid"}) {
+    for (TestFunction f : {TestFunction::kRosenbrock, TestFunction::kSphere}) {
+      const TestFunctionProblem p(f, 10);
+      OptimizerSettings s;
+      s.abc.food_sources = 20;  // the hybrid's ABC phase: small colony, 6,000 evaluations
+      s.abc.onlookers = 20;
+      s.hybrid.abc_evaluations = 6000;
+      const RunResult r = RunOne(name, p, 4, Budget::Evaluations(60000), ev, s);
+      EXPECT_LT(r.best.J, 1e-10) << name << " on " << p.name();
+    }
   }
 }
 
