@@ -5,14 +5,17 @@
 #include <sstream>
 
 namespace apiary {
-namespace {
 
-std::string Num(double v) {
+std::string FormatNumber(double v) {
   std::ostringstream os;
   os.precision(10);
   os << v;
   return os.str();
 }
+
+namespace {
+
+std::string Num(double v) { return FormatNumber(v); }
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
   if (!ok) throw ValidationError(field, "= " + Num(value) + ": " + rule);

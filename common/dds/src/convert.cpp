@@ -8,12 +8,7 @@
 namespace apiary::dds {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
+std::string Num(double v) { return FormatNumber(v); }
 
 // First non-finite entry of a sequence, or -1.
 int FirstNonFinite(const std::vector<double>& v) {

@@ -26,6 +26,9 @@ class ValidationError : public std::invalid_argument {
   std::string field_;
 };
 
+// A value as error messages show it (10 significant digits).
+std::string FormatNumber(double v);
+
 struct UavSpec {
   int id = 0;                               // user-facing id (>= 1), unique
   UavState initial;                         // state at t = 0
