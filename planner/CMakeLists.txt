@@ -5,7 +5,7 @@ target_link_libraries(apiary_app PUBLIC apiary_core apiary_config nlohmann_json:
                       PRIVATE apiary_warnings)
 
 add_executable(apiary cli/main.cpp cli/plan_command.cpp cli/functions_command.cpp
-               cli/bench_command.cpp cli/compare_command.cpp)
+               cli/bench_command.cpp cli/compare_command.cpp cli/reproduce_command.cpp)
 target_link_libraries(apiary PRIVATE apiary_app CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 

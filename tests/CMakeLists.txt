@@ -33,3 +33,6 @@ foreach(case IN LISTS APIARY_SWARM_CASES)
   set_tests_properties(swarm_${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
   math(EXPR APIARY_SWARM_DOMAIN "${APIARY_SWARM_DOMAIN} + 1")
 endforeach()
+
+add_test(NAME reproduce_table2_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_quick.sh $<TARGET_FILE:apiary>)
+set_tests_properties(reproduce_table2_quick PROPERTIES TIMEOUT 120)

@@ -20,5 +20,6 @@ void AddEvaluateCommand(CLI::App& app);
 void AddFunctionsCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
+void AddReproduceCommand(CLI::App& app);
 
 }  // namespace apiary::cli

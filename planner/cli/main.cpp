@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   apiary::cli::AddFunctionsCommand(app);
   apiary::cli::AddBenchCommand(app);
   apiary::cli::AddCompareCommand(app);
+  apiary::cli::AddReproduceCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
