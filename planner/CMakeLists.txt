@@ -5,9 +5,11 @@ target_link_libraries(apiary_app PUBLIC apiary_core apiary_config nlohmann_json:
                       PRIVATE apiary_warnings)
 
 add_executable(apiary cli/main.cpp cli/plan_command.cpp cli/functions_command.cpp
-               cli/bench_command.cpp cli/compare_command.cpp cli/reproduce_command.cpp)
+               cli/bench_command.cpp cli/compare_command.cpp cli/reproduce_command.cpp
+               cli/reproduce_formation.cpp)
 target_link_libraries(apiary PRIVATE apiary_app CLI11::CLI11 apiary_warnings)
-target_compile_definitions(apiary PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_compile_definitions(apiary PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+                                          APIARY_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
 # The DDS service processes.
 add_executable(apiary-worker service/worker_main.cpp)

@@ -34,5 +34,5 @@ foreach(case IN LISTS APIARY_SWARM_CASES)
   math(EXPR APIARY_SWARM_DOMAIN "${APIARY_SWARM_DOMAIN} + 1")
 endforeach()
 
-add_test(NAME reproduce_table2_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_quick.sh $<TARGET_FILE:apiary>)
-set_tests_properties(reproduce_table2_quick PROPERTIES TIMEOUT 120)
+add_test(NAME reproduce_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_quick.sh $<TARGET_FILE:apiary>)
+set_tests_properties(reproduce_quick PROPERTIES TIMEOUT 300)

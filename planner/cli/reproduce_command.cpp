@@ -1,30 +1,111 @@
-// `apiary reproduce EXPERIMENT`: the paper's experiments. So far: table2 (ABC vs modified
-// ABC on Ackley and Generalized Schwefel 2.26, D = 30, best value at 100/300/500 cycles,
-// mean and std over the runs). Runs go in parallel over the cores.
+// `apiary reproduce EXPERIMENT`: the paper's experiments (docs/results.md). This file holds
+// the command, the shared machinery (parallel runs, the plotting step) and Table 2 (ABC vs
+// modified ABC on Ackley and Generalized Schwefel 2.26, D = 30, best value at 100/300/500
+// cycles, mean and std over the runs); the formation experiments are in
+// reproduce_formation.cpp.
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
 #include <fstream>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
 
 #include "apiary/app/progress.hpp"
 #include "apiary/app/result_json.hpp"
 #include "apiary/benchmark_functions.hpp"
 #include "commands.hpp"
+#include "reproduce.hpp"
 
 namespace apiary::cli {
+
+int ReproduceArgs::RunsOr(int paper_default, int quick_default) const {
+  if (runs > 0) return quick ? std::min(runs, quick_default) : runs;
+  return quick ? quick_default : paper_default;
+}
+
+int ReproduceArgs::Jobs() const {
+  return jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void ParallelRuns(const ReproduceArgs& args, const std::string& label, int total,
+                  const std::function<std::string(int)>& task) {
+  std::atomic<int> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex mutex;
+  app::ProgressBar bar(label, total, args.progress);
+  auto work = [&] {
+    for (int t = next++; t < total && !failed; t = next++) {
+      try {
+        const std::string detail = task(t);
+        std::lock_guard<std::mutex> lock(mutex);
+        bar.Update(++done, detail);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < std::min(args.Jobs(), std::max(total, 1)); ++w) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  bar.Finish();
+  if (error) std::rethrow_exception(error);
+}
+
+void MakeOutputDirectory(const std::string& dir) {
+  std::string path;
+  for (std::size_t i = 0; i <= dir.size(); ++i) {
+    if (i == dir.size() || (dir[i] == '/' && i > 0)) {
+      path = dir.substr(0, i);
+      struct stat st {};
+      if (stat(path.c_str(), &st) == 0) {
+        if (!S_ISDIR(st.st_mode))
+          throw std::runtime_error("--out: '" + path + "' exists and is not a directory");
+      } else if (mkdir(path.c_str(), 0777) != 0 && errno != EEXIST) {
+        throw std::runtime_error("--out: cannot create '" + path + "': " + std::strerror(errno));
+      }
+    }
+  }
+}
+
 namespace {
 
-struct ReproduceArgs {
-  std::string experiment;
-  int runs = 100;
-  std::uint64_t seed = 1;
-  std::string out = "out/reproduce";
-  bool quick = false;
-  int jobs = 0;
-  std::string progress = "auto";
-};
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+void Plot(const ReproduceArgs& args, const std::string& experiment) {
+  if (!args.plot) return;
+  const char* env = std::getenv("APIARY_PYTHON");
+  const std::string python = env && *env ? env : "/usr/bin/python3";
+  const std::string cmd = Quote(python) + " " + Quote(APIARY_SCRIPTS_DIR "/plot_reproduce.py") +
+                          " " + Quote(experiment) + " " + Quote(args.out);
+  std::fflush(stdout);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    const int code = rc > 0 && WIFEXITED(rc) ? WEXITSTATUS(rc) : rc;
+    throw std::runtime_error("plotting " + experiment + " failed (exit " + std::to_string(code) +
+                             "): " + cmd +
+                             " (needs Debian's python3-matplotlib; scripts/setup.sh installs it; "
+                             "--no-plot skips this step)");
+  }
+}
+
+namespace {
 
 // The paper's Table 2 (mean, std) at 100/300/500 cycles.
 struct PaperRow {
@@ -39,50 +120,48 @@ const PaperRow kTable2[] = {
     {"schwefel", "mabc", {-157.3737, -11187.30, -11795.44}, {0.5508, 2899.20, 1809.46}},
 };
 
+// Mean over the runs of the best value at every cycle.
+std::vector<double> MeanCurve(const std::vector<std::vector<double>>& runs) {
+  std::vector<double> m(runs.front().size(), 0.0);
+  for (const auto& r : runs) {
+    for (std::size_t c = 0; c < m.size(); ++c) m[c] += r[c] / static_cast<double>(runs.size());
+  }
+  return m;
+}
+
 void Table2(const ReproduceArgs& a) {
-  const int runs = a.quick ? std::min(a.runs, 4) : a.runs;
+  const int runs = a.RunsOr(100, 100);
   const int checkpoints[3] = {100, 300, 500};
-  const int last = a.quick ? 50 : 500;  // --quick: 50 cycles, checkpoints scaled by 1/10
-  const int scale = a.quick ? 10 : 1;
-  OptimizerPreset preset = DefaultPreset();
+  const int scale = a.quick ? 10 : 1;  // --quick: 10, 30, 50 cycles
+  const int last = 500 / scale;
+  OptimizerPreset preset = LoadOptimizerPresetFile(a.preset);
   struct Cell {
     std::string f, alg;
     std::vector<std::array<double, 3>> best;  // per run, at the checkpoints
+    std::vector<std::vector<double>> curve;   // per run, best value at cycles 0..last
   };
   std::vector<Cell> cells;
   for (const char* f : {"ackley", "schwefel"}) {
     for (const char* alg : {"abc", "mabc"})
-      cells.push_back({f, alg, std::vector<std::array<double, 3>>(runs)});
+      cells.push_back({f, alg, std::vector<std::array<double, 3>>(runs),
+                       std::vector<std::vector<double>>(runs)});
   }
-  std::atomic<int> next{0}, done{0};
-  std::mutex mutex;
   const int total = static_cast<int>(cells.size()) * runs;
-  app::ProgressBar bar("table2", total, a.progress);
-  auto work = [&] {
-    for (int t = next++; t < total; t = next++) {
-      Cell& c = cells[t / runs];
-      const int k = t % runs;
-      const TestFunctionProblem p(ParseTestFunction(c.f), 30);
-      SerialEvaluator ev;
-      const std::uint64_t seed = a.seed + static_cast<std::uint64_t>(k);
-      auto opt = MakeOptimizer(c.alg, preset.settings, p, seed);
-      const RunResult r = Minimize(*opt, p, ev, Budget::Cycles(last), seed);
-      for (int j = 0; j < 3; ++j) {
-        const int at = checkpoints[j] / scale;
-        for (const TracePoint& tp : r.trace) {
-          if (tp.cycle <= at) c.best[k][j] = tp.best.J;
-        }
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      bar.Update(++done, c.f + " " + c.alg);
+  ParallelRuns(a, "table2", total, [&](int t) {
+    Cell& c = cells[t / runs];
+    const int k = t % runs;
+    const TestFunctionProblem p(ParseTestFunction(c.f), 30);
+    SerialEvaluator ev;
+    const std::uint64_t seed = a.seed + static_cast<std::uint64_t>(k);
+    auto opt = MakeOptimizer(c.alg, preset.settings, p, seed);
+    const RunResult r = Minimize(*opt, p, ev, Budget::Cycles(last), seed);
+    c.curve[k].assign(last + 1, std::nan(""));
+    for (const TracePoint& tp : r.trace) {
+      for (int cy = tp.cycle; cy <= last; ++cy) c.curve[k][cy] = tp.best.J;
     }
-  };
-  const int workers =
-      a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
-  bar.Finish();
+    for (int j = 0; j < 3; ++j) c.best[k][j] = c.curve[k][checkpoints[j] / scale];
+    return c.f + " " + c.alg;
+  });
 
   nlohmann::json rows = nlohmann::json::array();
   std::printf("Table 2 (D = 30, %d runs, seeds %llu..%llu%s): mean +- std of the best value\n",
@@ -119,37 +198,61 @@ void Table2(const ReproduceArgs& a) {
          {"std", {sd[0], sd[1], sd[2]}},
          {"paper_mean", {paper->mean[0], paper->mean[1], paper->mean[2]}},
          {"paper_std", {paper->sd[0], paper->sd[1], paper->sd[2]}},
+         {"mean_curve", MeanCurve(c.curve)},
          {"runs", per_run}});
   }
-  std::system(("mkdir -p '" + a.out + "'").c_str());
+  MakeOutputDirectory(a.out);
   app::WriteJsonFile(a.out + "/table2.json", {{"experiment", "table2"},
                                               {"dimension", 30},
                                               {"rows", rows},
                                               {"quick", a.quick},
-                                              {"first_seed", a.seed}});
+                                              {"first_seed", a.seed},
+                                              {"preset", a.preset}});
   std::printf("wrote %s/table2.json\n", a.out.c_str());
+  Plot(a, "table2");
 }
 
 }  // namespace
 
 void AddReproduceCommand(CLI::App& app) {
   auto args = std::make_shared<ReproduceArgs>();
-  auto* cmd =
-      app.add_subcommand("reproduce", "Reproduce one of the paper's experiments (so far: table2)");
-  cmd->add_option("experiment", args->experiment, "Experiment: table2")
+  auto* cmd = app.add_subcommand(
+      "reproduce",
+      "Reproduce one of the paper's experiments: raw numbers (JSON), a table, PNG figures");
+  const std::vector<std::string> experiments{"table2", "fig5",      "fig6-8", "fig9",
+                                             "fig10",  "ablations", "all"};
+  cmd->add_option("experiment", args->experiment,
+                  "table2, fig5, fig6-8, fig9, fig10, ablations, or all (docs/results.md)")
       ->required()
-      ->check(CLI::IsMember({"table2"}));
-  cmd->add_option("--runs", args->runs, "Independent runs")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "First seed")->capture_default_str();
+      ->check(CLI::IsMember(experiments));
+  cmd->add_option("--runs", args->runs,
+                  "Independent runs (default: the paper's: 100 for table2, 50 for the figures; "
+                  "20 for the ablations)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", args->seed, "First seed; run k uses seed + k")->capture_default_str();
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
-  cmd->add_flag("--quick", args->quick, "CI scale: at most 4 runs, a tenth of the cycles");
+  cmd->add_option("--preset", args->preset, "Optimiser parameters (every algorithm's)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  cmd->add_flag("--quick", args->quick,
+                "CI scale: a tenth of table2's cycles and 10 runs, 20 cycles and 3 runs for "
+                "the others");
+  cmd->add_flag("!--no-plot", args->plot, "Write the numbers only, skip the PNG figures");
   cmd->add_option("--jobs", args->jobs, "Runs in parallel (0: one per core)")
       ->check(CLI::Range(0, 1024));
-  cmd->add_option("--progress", args->progress, "auto, always, never")->capture_default_str();
+  cmd->add_option("--progress", args->progress, "auto, always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
   cmd->callback([args] {
-    if (args->experiment == "table2") Table2(*args);
+    const std::string& e = args->experiment;
+    const bool all = e == "all";
+    MakeOutputDirectory(args->out);  // before any run: a bad --out fails at once
+    if (all || e == "table2") Table2(*args);
+    if (all || e == "fig5") Fig5(*args);
+    if (all || e == "fig6-8") Fig6to8(*args);
+    if (all || e == "fig9") Fig9(*args);
+    if (all || e == "fig10") Fig10(*args);
+    if (all || e == "ablations") Ablations(*args);
   });
 }
 
