@@ -65,6 +65,18 @@ def positive(y):
 
 
 def convergence_axes(ax_cycle, ax_eval, series, problem, shift=0.0, ylabel="mean best J"):
+    """Mean best value per cycle (and per evaluation). The frame starts a few cycles in:
+    the first populations' rollouts that leave the model score ~1e15 and would flatten
+    everything after them; the caption says so."""
+    top, bottom = 0.0, math.inf
+    for s in series:
+        if s["problem"] != problem:
+            continue
+        J = positive(np.array(s["mean_J"], dtype=float) - shift)
+        k = min(len(J) - 1, max(1, len(J) // 40))
+        if np.isfinite(J[k:]).any():
+            top = max(top, np.nanmax(J[k:]))
+            bottom = min(bottom, np.nanmin(J))
     for s in series:
         if s["problem"] != problem:
             continue
@@ -78,6 +90,8 @@ def convergence_axes(ax_cycle, ax_eval, series, problem, shift=0.0, ylabel="mean
         if ax is None:
             continue
         ax.set_yscale("log")
+        if top > 0 and math.isfinite(bottom):
+            ax.set_ylim(bottom / 1.5, top * 1.5)
         ax.set_xlabel(xl)
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
@@ -91,6 +105,8 @@ def plot_convergence(d, out_dir, written):
         fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
         convergence_axes(a, b, d["series"], problem, ylabel="mean best objective J (log)")
         a.set_title(f"{problem}: mean of {d['runs']} runs per cycle (the paper's axis)")
+        fig.text(0.5, 0.005, "The frame starts after the first cycles, whose rollouts leaving "
+                 "the model score ~1e15.", ha="center", fontsize=8)
         b.set_title("the same runs per evaluation (equal cost)")
         save(fig, out_dir, f"{d['experiment']}_convergence.png", written)
 
@@ -305,8 +321,9 @@ def plot_ablations(d, out_dir, written):
     fig, axes = plt.subplots(1, len(problems), figsize=(6 * len(problems), 4.5))
     for ax, p in zip(np.atleast_1d(axes), problems):
         shift = SCHWEFEL_OPT if p.startswith("schwefel") else 0.0
-        convergence_axes(ax, None, d["series"], p, shift=shift,
-                         ylabel="mean best f - f*" if shift else "mean best J")
+        ylabel = ("mean best f - f*" if shift else
+                  "mean best f" if p.startswith("ackley") else "mean best objective J")
+        convergence_axes(ax, None, d["series"], p, shift=shift, ylabel=ylabel)
         ax.set_title(f"{p}: mean of {d['runs']} runs")
     save(fig, out_dir, "ablations.png", written)
 

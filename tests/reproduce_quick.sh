@@ -70,6 +70,8 @@ def check_plan(entry, uavs):
     n = len(p["trajectories"][0]["t_s"])
     assert n > 2 and all(len(u["x_m"]) == n for u in p["trajectories"])
     assert p["objective"]["J"] == entry["objective"]["J"]
+    fine = entry["objective_fine"]   # the plan re-evaluated with 8x the RK4 sub-steps
+    assert fine["substeps"] == 8 * 20 and math.isfinite(fine["formation_error_m"])
     return p
 
 five = ["pso", "ga", "hpsoga", "abc", "mabc"]

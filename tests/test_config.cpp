@@ -182,6 +182,21 @@ std::string PresetError(const std::string& text) {
   return "";
 }
 
+TEST(PresetFiles, TheSequentialPaperPresetDiffersFromThePaperPresetOnlyInTheAbcLoop) {
+  const std::string paper = Paper();
+  std::string seq = ReadText(kDir + "optimizers/paper-sequential.yaml");
+  seq = seq.substr(seq.find("optimizer: mabc"));  // past the header comment
+  std::string want = paper.substr(paper.find("optimizer: mabc"));
+  const std::string key = "  batch_synchronous: true";
+  const auto at = want.find(key);
+  ASSERT_NE(at, std::string::npos);
+  want = want.substr(0, at) + "  batch_synchronous: false # the textbook sequential loop: one " +
+         "candidate at a time" + want.substr(want.find('\n', at));
+  EXPECT_EQ(seq, want);
+  EXPECT_FALSE(LoadOptimizerPresetFile(kDir + "optimizers/paper-sequential.yaml")
+                   .settings.abc.batch_synchronous);
+}
+
 TEST(PresetFiles, TheApiaryAndPaperPresetsHoldTheBuiltInParameters) {
   const OptimizerPreset apiary = LoadOptimizerPresetFile(kDir + "optimizers/apiary.yaml");
   EXPECT_EQ(apiary.default_optimizer, "best");

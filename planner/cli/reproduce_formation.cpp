@@ -119,6 +119,18 @@ json ScenarioInfo(const Scenario& sc, const std::string& file) {
           {"substeps", sc.cptd.substeps}};
 }
 
+// The plan's objective re-evaluated with 8x the scenario's RK4 sub-steps: how much of its
+// precision is the planner's integration grid (docs/results.md).
+json FineCheck(const FormationProblem& problem, const Eigen::VectorXd& x) {
+  const int substeps = 8 * problem.scenario().cptd.substeps;
+  const Trajectory t = problem.Simulate(x, substeps);
+  json j = app::ObjectiveToJson(t.objective);
+  j["substeps"] = substeps;
+  j["min_pair_distance_m"] = t.min_pair_distance_m;
+  j["max_pair_distance_m"] = t.max_pair_distance_m;
+  return j;
+}
+
 struct Summary {
   std::vector<double> mean_J, median_J, mean_evaluations;  // per cycle
   double final_mean = 0, final_std = 0, final_median = 0, final_min = 0, final_max = 0;
@@ -212,14 +224,31 @@ std::string Fmt(const char* f, double v) {
 }
 
 // The Markdown table of one problem's series.
+// The first cycle at which the mean best J is at or below `level` (-1: never).
+int CyclesTo(const Summary& m, double level) {
+  for (std::size_t c = 0; c < m.mean_J.size(); ++c) {
+    if (m.mean_J[c] <= level) return static_cast<int>(c);
+  }
+  return -1;
+}
+
+// The Markdown table of one problem's series. With a `mabc` series, a column says at
+// which cycle each algorithm's mean first reaches the modified ABC's final mean (the
+// paper's "in fewer cycles").
 std::string Table(const Experiment& e, const std::vector<Series>& series,
                   const std::vector<Summary>& sums, const std::string& problem) {
   const int c1 = std::max(1, e.cycles / 6), c2 = std::max(1, e.cycles / 2);
+  const Summary* mabc = nullptr;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (series[i].problem->name == problem && series[i].variant->label == "mabc") mabc = &sums[i];
+  }
   std::string t = "| algorithm | mean J @ " + std::to_string(c1) + " | mean J @ " +
                   std::to_string(c2) + " | mean J @ " + std::to_string(e.cycles) +
                   " (± std) | median J | best J | feasible (J1 = J2 = 0) | median error (m) | "
-                  "best error (m) | evaluations / run | wall (s) / run |\n"
-                  "|---|---|---|---|---|---|---|---|---|---|---|\n";
+                  "best error (m) | evaluations / run | wall (s) / run |";
+  t += mabc ? " first cycle with mean J <= mabc's final "
+              "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+            : "\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < series.size(); ++i) {
     if (series[i].problem->name != problem) continue;
     const Summary& m = sums[i];
@@ -229,7 +258,12 @@ std::string Table(const Experiment& e, const std::vector<Series>& series,
          Fmt("%.4g", m.final_min) + " | " + std::to_string(m.feasible) + " / " +
          std::to_string(series[i].runs.size()) + " | " + Fmt("%.4g", m.median_error_m) + " | " +
          Fmt("%.4g", m.min_error_m) + " | " + Fmt("%.0f", m.evaluations) + " | " +
-         Fmt("%.2f", m.wall_s) + " |\n";
+         Fmt("%.2f", m.wall_s) + " |";
+    if (mabc) {
+      const int c = CyclesTo(m, mabc->final_mean);
+      t += c < 0 ? std::string(" never |") : " " + std::to_string(c) + " |";
+    }
+    t += "\n";
   }
   return t;
 }
@@ -279,7 +313,8 @@ void RunExperiment(const ReproduceArgs& args, const Experiment& e) {
                        {"algorithm", "mabc"},
                        {"file", file},
                        {"seed", r.seed},
-                       {"objective", app::ObjectiveToJson(r.best)}});
+                       {"objective", app::ObjectiveToJson(r.best)},
+                       {"objective_fine", FineCheck(problem, r.best_x)}});
       break;
     }
   }
@@ -313,6 +348,7 @@ void RunExperiment(const ReproduceArgs& args, const Experiment& e) {
                        {"file", file},
                        {"seed", best[i].seed},
                        {"objective", app::ObjectiveToJson(best[i].best)},
+                       {"objective_fine", FineCheck(problem, best[i].best_x)},
                        {"evaluations", best[i].evaluations},
                        {"wall_s", best[i].wall_s}});
     }
@@ -334,14 +370,16 @@ void RunExperiment(const ReproduceArgs& args, const Experiment& e) {
       if (series[i].problem == &p && series[i].variant->label == "mabc") mabc = &sums[i];
     }
     if (mabc) {
-      std::string ratios = "final mean J relative to mabc:";
+      std::string ratios;
       for (std::size_t i = 0; i < series.size(); ++i) {
         if (series[i].problem != &p || &sums[i] == mabc) continue;
         ratios += " " + series[i].variant->label + " " +
                   Fmt("%.3g", sums[i].final_mean / mabc->final_mean) + "x;";
       }
-      std::printf("%s\n", ratios.c_str());
-      md += ratios + "\n\n";
+      if (!ratios.empty()) {
+        std::printf("final mean J relative to mabc:%s\n", ratios.c_str());
+        md += "final mean J relative to mabc:" + ratios + "\n\n";
+      }
     }
   }
   for (const auto& pl : plans) {
@@ -351,7 +389,10 @@ void RunExperiment(const ReproduceArgs& args, const Experiment& e) {
         Fmt("%.6g", pl["objective"]["J"].get<double>()) + ", T " +
         Fmt("%.1f", pl["objective"]["T"].get<double>()) + " s, error " +
         Fmt("%.4g", pl["objective"]["formation_error_m"].get<double>()) + " m, feasible " +
-        (pl["objective"]["feasible"].get<bool>() ? "yes" : "no");
+        (pl["objective"]["feasible"].get<bool>() ? "yes" : "no") + "; at " +
+        std::to_string(pl["objective_fine"]["substeps"].get<int>()) + " sub-steps: error " +
+        Fmt("%.4g", pl["objective_fine"]["formation_error_m"].get<double>()) + " m, feasible " +
+        (pl["objective_fine"]["feasible"].get<bool>() ? "yes" : "no");
     std::printf("%s\n", line.c_str());
     md += "- " + line + "\n";
   }
