@@ -1,7 +1,7 @@
 # The paper-faithful preset with the textbook sequential ABC loop (Algorithm 1 read
 # literally: each employed and onlooker bee sees every earlier bee's update). Same
 # parameters as paper.yaml; one candidate per batch, so it cannot be farmed out and runs
-# ~6x slower here. docs/results.md (ablations) measures the difference:
+# 5-7x slower here. docs/results.md (ablations) measures the difference:
 #   apiary reproduce fig5 --preset config/optimizers/paper-sequential.yaml
 # Every key is required (docs/configuration.md).
 optimizer: mabc            # the paper's modified ABC

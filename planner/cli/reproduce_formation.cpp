@@ -255,10 +255,14 @@ std::string Table(const Experiment& e, const std::vector<Series>& series,
     t += "| " + series[i].variant->label + " | " + Fmt("%.4g", m.mean_J[c1]) + " | " +
          Fmt("%.4g", m.mean_J[c2]) + " | " + Fmt("%.4g", m.final_mean) + " ± " +
          Fmt("%.2g", m.final_std) + " | " + Fmt("%.4g", m.final_median) + " | " +
-         Fmt("%.4g", m.final_min) + " | " + std::to_string(m.feasible) + " / " +
-         std::to_string(series[i].runs.size()) + " | " + Fmt("%.4g", m.median_error_m) + " | " +
-         Fmt("%.4g", m.min_error_m) + " | " + Fmt("%.0f", m.evaluations) + " | " +
-         Fmt("%.2f", m.wall_s) + " |";
+         Fmt("%.4g", m.final_min) + " | ";
+    if (series[i].problem->scenario_file.empty()) {
+      t += "n/a | n/a | n/a | ";  // a test function: no constraints, no formation
+    } else {
+      t += std::to_string(m.feasible) + " / " + std::to_string(series[i].runs.size()) + " | " +
+           Fmt("%.4g", m.median_error_m) + " | " + Fmt("%.4g", m.min_error_m) + " | ";
+    }
+    t += Fmt("%.0f", m.evaluations) + " | " + Fmt("%.2f", m.wall_s) + " |";
     if (mabc) {
       const int c = CyclesTo(m, mabc->final_mean);
       t += c < 0 ? std::string(" never |") : " " + std::to_string(c) + " |";
@@ -369,7 +373,7 @@ void RunExperiment(const ReproduceArgs& args, const Experiment& e) {
     for (std::size_t i = 0; i < series.size(); ++i) {
       if (series[i].problem == &p && series[i].variant->label == "mabc") mabc = &sums[i];
     }
-    if (mabc) {
+    if (mabc && mabc->final_mean > 0) {  // a ratio means nothing for Schwefel's negative J
       std::string ratios;
       for (std::size_t i = 0; i < series.size(); ++i) {
         if (series[i].problem != &p || &sums[i] == mabc) continue;
