@@ -26,6 +26,8 @@ ALG_COLOURS = {
     "abc": "tab:orange",
     "mabc": "tab:red",
     "mabc-sequential": "tab:brown",
+    "mabc-batch8": "tab:cyan",
+    "mabc-batch32": "tab:gray",
     "mabc-mr-wide": "tab:pink",
     "abc-sequential": "tab:olive",
     "best": "black",

@@ -103,7 +103,8 @@ for alg in ("mabc", "best"):
 
 d = load("ablations.json")
 check_series(d, ["paper_v5", "ackley30", "schwefel30"],
-             ["mabc", "mabc-sequential", "mabc-mr-wide", "abc", "abc-sequential"], 3, 20)
+             ["mabc", "mabc-sequential", "mabc-batch8", "mabc-batch32", "mabc-mr-wide", "abc",
+              "abc-sequential"], 3, 20)
 assert d["plans"] == []
 png("ablations.png")
 

@@ -249,9 +249,11 @@ TEST(PresetRules, BudgetNeedsExactlyOneKind) {
 
 TEST(PresetRules, ValuesOutOfRangeAndUnknownOptimizer) {
   EXPECT_EQ(PresetError(Edit(Paper(), "p_crossover: 0.9", "p_crossover: 1.9")),
-            "p.yaml:23: ga.p_crossover: = 1.900000: must lie in [0, 1]");
+            "p.yaml:24: ga.p_crossover: = 1.900000: must lie in [0, 1]");
   EXPECT_EQ(PresetError(Edit(Paper(), "food_sources: 300", "food_sources: 0")),
             "p.yaml:9: abc.food_sources = 0: must lie in [1, 100000000]");
+  EXPECT_EQ(PresetError(Edit(Paper(), "sequential_batch: 1 ", "sequential_batch: 0 ")),
+            "p.yaml:15: abc.sequential_batch = 0: must lie in [1, 100000000]");
   EXPECT_EQ(PresetError(Edit(Paper(), "optimizer: mabc", "optimizer: sa")),
             "p.yaml:5: optimizer = 'sa': not a known optimizer");
 }

@@ -159,6 +159,43 @@ TEST(Abc, OneCycleIsEmployedThenOnlookerBatches) {
   EXPECT_EQ(opt->evaluations(), 7 + 7 + 11 + 7 + 11);
 }
 
+TEST(Abc, SequentialBatchesSplitEachPhase) {
+  const TestFunctionProblem f(TestFunction::kSphere, 3);
+  OptimizerSettings s = SmallSettings();
+  s.abc.food_sources = 7;
+  s.abc.onlookers = 11;
+  s.abc.batch_synchronous = false;
+  s.abc.sequential_batch = 4;
+  auto opt = MakeOptimizer("mabc", s, f, 1);
+  SerialEvaluator ev;
+  std::vector<Objective> out;
+  // init 7; employed 4 + 3; onlookers 4 + 4 + 3; then the next cycle's employed 4 + 3.
+  const int sizes[] = {7, 4, 3, 4, 4, 3, 4, 3};
+  const int cycles_after[] = {0, 0, 0, 0, 0, 1, 1, 1};
+  for (int k = 0; k < 8; ++k) {
+    const CandidateBatch& X = opt->Ask();
+    EXPECT_EQ(X.cols(), sizes[k]) << k;
+    ev.Evaluate(f, X, out);
+    opt->Tell(out);
+    EXPECT_EQ(opt->cycles(), cycles_after[k]) << k;
+  }
+}
+
+TEST(Abc, ASequentialBatchAsLargeAsThePhasesIsTheBatchSynchronousRun) {
+  const TestFunctionProblem f(TestFunction::kAckley, 6);
+  OptimizerSettings sync = SmallSettings(), big = SmallSettings(), small = SmallSettings();
+  big.abc.batch_synchronous = small.abc.batch_synchronous = false;
+  big.abc.sequential_batch = std::max(big.abc.food_sources, big.abc.onlookers);
+  small.abc.sequential_batch = 5;
+  SerialEvaluator ev;
+  const RunResult a = RunOne("mabc", f, 4, Budget::Cycles(100), ev, sync);
+  const RunResult b = RunOne("mabc", f, 4, Budget::Cycles(100), ev, big);
+  const RunResult c = RunOne("mabc", f, 4, Budget::Cycles(100), ev, small);
+  EXPECT_EQ(a.best_x, b.best_x);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_NE(a.best_x, c.best_x);  // smaller batches see earlier updates: another run
+}
+
 TEST(Abc, SequentialModeIsDeterministicAndConverges) {
   const TestFunctionProblem f(TestFunction::kSphere, 5);
   OptimizerSettings s = SmallSettings();

@@ -104,7 +104,10 @@ int Abc::PickByFitness() {
 }
 
 const CandidateBatch& Abc::Ask() {
-  const bool sync = s_.batch_synchronous;
+  // Candidates in this batch: the whole phase, or the next `sequential_batch` of it.
+  const auto count_of = [this](int phase_size) {
+    return s_.batch_synchronous ? phase_size : std::min(s_.sequential_batch, phase_size - next_);
+  };
   switch (phase_) {
     case Phase::kInit:
       batch_.resize(dim_, s_.food_sources);
@@ -115,7 +118,7 @@ const CandidateBatch& Abc::Ask() {
       }
       break;
     case Phase::kEmployed: {
-      const int count = sync ? s_.food_sources : 1;
+      const int count = count_of(s_.food_sources);
       batch_.resize(dim_, count);
       target_.resize(count);
       for (int c = 0; c < count; ++c) {
@@ -126,7 +129,7 @@ const CandidateBatch& Abc::Ask() {
     }
     case Phase::kOnlooker: {
       if (next_ == 0) PrepareOnlookers();
-      const int count = sync ? s_.onlookers : 1;
+      const int count = count_of(s_.onlookers);
       batch_.resize(dim_, count);
       target_.resize(count);
       for (int c = 0; c < count; ++c) {

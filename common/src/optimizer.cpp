@@ -86,6 +86,7 @@ void ValidateSettings(const OptimizerSettings& s) {
   RequireInt(a.food_sources >= 2, "abc.food_sources", a.food_sources, "must be >= 2");
   RequireInt(a.onlookers >= 1, "abc.onlookers", a.onlookers, "must be >= 1");
   RequireInt(a.limit >= 1, "abc.limit", a.limit, "must be >= 1");
+  RequireInt(a.sequential_batch >= 1, "abc.sequential_batch", a.sequential_batch, "must be >= 1");
   if (a.mr_min)
     RequireReal(*a.mr_min > 0 && *a.mr_min <= 1, "abc.mr_min", *a.mr_min, "must lie in (0, 1]");
   if (a.mr_max)

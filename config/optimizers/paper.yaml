@@ -11,7 +11,8 @@ abc:                       # used by both `abc` (basic) and `mabc` (modified)
   limit: 1000              # T_l
   mr_min: paper            # Eq. 24: 1/D for the best source (or a number in (0, 1])
   mr_max: paper            # Eq. 24: 2/D for the worst source
-  batch_synchronous: true  # each phase one batch (false: the textbook sequential loop)
+  batch_synchronous: true  # each phase one batch (false: batches of sequential_batch)
+  sequential_batch: 1      # with batch_synchronous false: candidates per batch (1: the textbook loop)
 pso:                       # Table 4
   particles: 300
   c1: 2.01

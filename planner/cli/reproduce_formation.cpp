@@ -490,17 +490,24 @@ void Ablations(const ReproduceArgs& args) {
   e.runs = args.RunsOr(20, 3);
   e.problems = {Scenario("paper_v5"), {"ackley30", "", "ackley"}, {"schwefel30", "", "schwefel"}};
   e.plan_of_best_mabc = false;
-  const OptimizerSettings s = PaperSettings(args, e.cycles);
-  OptimizerSettings seq = s, wide = s, seq_abc = s;
-  seq.abc.batch_synchronous = false;
-  seq_abc.abc.batch_synchronous = false;
+  OptimizerSettings s = PaperSettings(args, e.cycles);
+  s.abc.batch_synchronous = true;     // the baseline, whatever the preset says
+  const auto batches = [&s](int k) {  // k candidates per batch; 1: the textbook loop
+    OptimizerSettings b = s;
+    b.abc.batch_synchronous = false;
+    b.abc.sequential_batch = k;
+    return b;
+  };
+  OptimizerSettings wide = s;
   wide.abc.mr_max = 0.4;  // Akay & Karaboga's MR = 0.4 as the upper end; 1/D stays the lower
   e.variants = {
       {"mabc", "mabc", s, "modified ABC as the paper: batch-synchronous phases, MR in [1/D, 2/D]"},
-      {"mabc-sequential", "mabc", seq, "modified ABC, the textbook sequential loop"},
+      {"mabc-sequential", "mabc", batches(1), "modified ABC, the textbook sequential loop"},
+      {"mabc-batch8", "mabc", batches(8), "modified ABC, phases in batches of 8"},
+      {"mabc-batch32", "mabc", batches(32), "modified ABC, phases in batches of 32"},
       {"mabc-mr-wide", "mabc", wide, "modified ABC, MR in [1/D, 0.4]"},
       {"abc", "abc", s, "basic ABC, batch-synchronous"},
-      {"abc-sequential", "abc", seq_abc, "basic ABC, the textbook sequential loop"}};
+      {"abc-sequential", "abc", batches(1), "basic ABC, the textbook sequential loop"}};
   RunExperiment(args, e);
 }
 

@@ -53,6 +53,7 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
     (std::string(key) == "mr_min" ? s.abc.mr_min : s.abc.mr_max) = rate;
   }
   s.abc.batch_synchronous = a.Bool("batch_synchronous");
+  s.abc.sequential_batch = Count(a, "sequential_batch");
   a.Finish();
 
   auto ps = r.Map("pso");

@@ -83,8 +83,11 @@ struct AbcSettings {
   // paper's 1/D and 2/D.
   std::optional<double> mr_min, mr_max;
   // true: each phase is one batch (onlookers see the sources as after the employed
-  // phase). false: the textbook sequential loop, one candidate per batch.
+  // phase). false: the phases go in batches of `sequential_batch` candidates, each batch
+  // generated from the sources as the previous one left them; 1 is the textbook
+  // sequential loop.
   bool batch_synchronous = true;
+  int sequential_batch = 1;
 };
 
 struct PsoSettings {
