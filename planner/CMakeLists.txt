@@ -1,5 +1,6 @@
 # Application layer: JSON results, progress, the offline `apiary` command.
-add_library(apiary_app app/src/result_json.cpp app/src/progress.cpp app/src/run_options.cpp app/src/bench_support.cpp)
+add_library(apiary_app app/src/result_json.cpp app/src/progress.cpp app/src/run_options.cpp app/src/bench_support.cpp
+            app/src/runs.cpp)
 target_include_directories(apiary_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
 target_link_libraries(apiary_app PUBLIC apiary_core apiary_config nlohmann_json::nlohmann_json CLI11::CLI11
                       PRIVATE apiary_warnings)
@@ -23,7 +24,7 @@ target_include_directories(apiary_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ser
 target_link_libraries(apiary_process PRIVATE apiary_warnings)
 
 add_executable(apiary-demo service/demo_main.cpp)
-target_link_libraries(apiary-demo PRIVATE apiary_dds apiary_config apiary_process CLI11::CLI11 apiary_warnings)
+target_link_libraries(apiary-demo PRIVATE apiary_dds apiary_app apiary_process CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary-demo PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(apiary-station service/station_main.cpp)

@@ -103,6 +103,7 @@ def convergence_axes(ax_cycle, ax_eval, series, problem, shift=0.0, ylabel="mean
 
 
 def plot_convergence(d, out_dir, written):
+    several = len(d["scenarios"]) > 1
     for problem in d["scenarios"]:
         fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
         convergence_axes(a, b, d["series"], problem, ylabel="mean best objective J (log)")
@@ -110,7 +111,8 @@ def plot_convergence(d, out_dir, written):
         fig.text(0.5, 0.005, "The frame starts after the first cycles, whose rollouts leaving "
                  "the model score ~1e15.", ha="center", fontsize=8)
         b.set_title("the same runs per evaluation (equal cost)")
-        save(fig, out_dir, f"{d['experiment']}_convergence.png", written)
+        suffix = f"_{problem}" if several else ""
+        save(fig, out_dir, f"{d['experiment']}_convergence{suffix}.png", written)
 
 
 # ---- plans ----
@@ -334,8 +336,7 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     exp, out_dir = sys.argv[1], sys.argv[2]
-    name = "table2" if exp == "table2" else exp
-    d = load(os.path.join(out_dir, f"{name}.json"))
+    d = load(os.path.join(out_dir, f"{exp}.json"))
     written = []
     if exp == "table2":
         plot_table2(d, out_dir, written)

@@ -226,6 +226,13 @@ std::string KernelName(Kernel k) {
   return "?";
 }
 
+const std::vector<std::string>& KernelChoices() {
+  static const std::vector<std::string> names{"auto", KernelName(Kernel::kScalar),
+                                              KernelName(Kernel::kSse2), KernelName(Kernel::kAvx2),
+                                              KernelName(Kernel::kAvx512)};
+  return names;
+}
+
 Kernel ParseKernel(const std::string& name) {
   if (name == "auto") return FastestKernel();
   for (Kernel k : {Kernel::kScalar, Kernel::kSse2, Kernel::kAvx2, Kernel::kAvx512}) {

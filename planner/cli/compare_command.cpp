@@ -1,15 +1,12 @@
 // `apiary compare`: every optimiser on several scenarios and seeds at one evaluation budget,
 // runs in parallel over the cores; a table of medians and worst cases, and the raw results.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <mutex>
-#include <thread>
 
-#include "apiary/app/progress.hpp"
 #include "apiary/app/result_json.hpp"
+#include "apiary/app/runs.hpp"
 #include "apiary/config.hpp"
 #include "apiary/formation_problem.hpp"
 #include "commands.hpp"
@@ -51,11 +48,7 @@ std::vector<TracePoint> Thin(const std::vector<TracePoint>& t) {
   return out;
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using app::Median;
 
 void RunCompare(const CompareArgs& a) {
   std::vector<Scenario> scenarios;
@@ -77,27 +70,15 @@ void RunCompare(const CompareArgs& a) {
   const Budget budget = Budget::Evaluations(a.evaluations);
   FitGaHorizon(preset.settings, budget);
   if (a.trim >= 0) preset.settings.init.trim_fraction = a.trim;
-  const int workers =
-      a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex mutex;
-  app::ProgressBar bar("compare", static_cast<double>(jobs.size()), a.progress);
-  auto work = [&] {
-    for (std::size_t j = next++; j < jobs.size(); j = next++) {
-      Job& job = jobs[j];
-      const FormationProblem problem(LoadScenarioFile(job.scenario_file));
-      SerialEvaluator ev;  // one run per core: parallel over runs, not within one
-      auto opt = MakeOptimizer(job.optimizer, preset.settings, problem, job.seed);
-      job.result = Minimize(*opt, problem, ev, budget, job.seed);
-      std::lock_guard<std::mutex> lock(mutex);
-      bar.Update(static_cast<double>(++done),
-                 job.scenario + " " + job.optimizer + " seed " + std::to_string(job.seed));
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
-  bar.Finish();
+  app::MakeDirectories(a.out, "--out");  // before any run: a bad --out fails at once
+  app::ParallelRuns(static_cast<int>(jobs.size()), a.jobs, "compare", a.progress, [&](int j) {
+    Job& job = jobs[j];
+    const FormationProblem problem(LoadScenarioFile(job.scenario_file));
+    SerialEvaluator ev;  // one run per core: parallel over runs, not within one
+    auto opt = MakeOptimizer(job.optimizer, preset.settings, problem, job.seed);
+    job.result = Minimize(*opt, problem, ev, budget, job.seed);
+    return job.scenario + " " + job.optimizer + " seed " + std::to_string(job.seed);
+  });
 
   // Raw results and the table.
   nlohmann::json raw = nlohmann::json::array();
@@ -139,7 +120,6 @@ void RunCompare(const CompareArgs& a) {
   std::printf("budget: %lld evaluations per run, %d seeds from %llu\n\n%s", a.evaluations, a.seeds,
               static_cast<unsigned long long>(a.first_seed), table.c_str());
   const std::string dir = a.out;
-  std::system(("mkdir -p '" + dir + "'").c_str());
   app::WriteJsonFile(dir + "/results.json", {{"evaluations", a.evaluations},
                                              {"seeds", a.seeds},
                                              {"first_seed", a.first_seed},

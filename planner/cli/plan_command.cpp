@@ -108,7 +108,7 @@ void AddEvaluateCommand(CLI::App& app) {
   cmd->add_option(
          "--kernel", args->kernel,
          "Evaluation kernel (as for plan; a plan's objective is exact with its own kernel)")
-      ->check(CLI::IsMember({"auto", "scalar", "sse2", "avx2", "avx512"}))
+      ->check(CLI::IsMember(KernelChoices()))
       ->capture_default_str();
   cmd->callback([args] { RunEvaluate(*args); });
 }

@@ -1,5 +1,5 @@
-// Shared pieces of `apiary reproduce` (docs/results.md): the arguments, parallel runs with
-// a progress bar, and the plotting step.
+// Shared pieces of `apiary reproduce` (docs/results.md): the arguments, parallel runs, and
+// the plotting step.
 #pragma once
 
 #include <cstdint>
@@ -21,17 +21,13 @@ struct ReproduceArgs {
   int jobs = 0;
   std::string progress = "auto";
 
+  // --runs (at most quick_default with --quick), or the experiment's default.
   int RunsOr(int paper_default, int quick_default) const;
-  int Jobs() const;
 };
 
-// Runs task(0..total-1) on args.Jobs() threads; task returns a label for the progress bar.
-// The first exception a task throws is rethrown after every thread has stopped.
+// Runs task(0..total-1) in parallel (--jobs) with a progress bar (--progress).
 void ParallelRuns(const ReproduceArgs& args, const std::string& label, int total,
                   const std::function<std::string(int)>& task);
-
-// Creates args.out (and parents); throws std::runtime_error naming it on failure.
-void MakeOutputDirectory(const std::string& dir);
 
 // Draws the experiment's figures from its JSON in args.out with scripts/plot_reproduce.py
 // (Debian's python3-matplotlib; $APIARY_PYTHON overrides /usr/bin/python3). Throws

@@ -3,23 +3,17 @@
 // modified ABC on Ackley and Generalized Schwefel 2.26, D = 30, best value at 100/300/500
 // cycles, mean and std over the runs); the formation experiments are in
 // reproduce_formation.cpp.
-#include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <exception>
 #include <fstream>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
 
-#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include "apiary/app/progress.hpp"
 #include "apiary/app/result_json.hpp"
+#include "apiary/app/runs.hpp"
 #include "apiary/benchmark_functions.hpp"
 #include "commands.hpp"
 #include "reproduce.hpp"
@@ -31,51 +25,9 @@ int ReproduceArgs::RunsOr(int paper_default, int quick_default) const {
   return quick ? quick_default : paper_default;
 }
 
-int ReproduceArgs::Jobs() const {
-  return jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
 void ParallelRuns(const ReproduceArgs& args, const std::string& label, int total,
                   const std::function<std::string(int)>& task) {
-  std::atomic<int> next{0}, done{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex mutex;
-  app::ProgressBar bar(label, total, args.progress);
-  auto work = [&] {
-    for (int t = next++; t < total && !failed; t = next++) {
-      try {
-        const std::string detail = task(t);
-        std::lock_guard<std::mutex> lock(mutex);
-        bar.Update(++done, detail);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int w = 0; w < std::min(args.Jobs(), std::max(total, 1)); ++w) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
-  bar.Finish();
-  if (error) std::rethrow_exception(error);
-}
-
-void MakeOutputDirectory(const std::string& dir) {
-  std::string path;
-  for (std::size_t i = 0; i <= dir.size(); ++i) {
-    if (i == dir.size() || (dir[i] == '/' && i > 0)) {
-      path = dir.substr(0, i);
-      struct stat st {};
-      if (stat(path.c_str(), &st) == 0) {
-        if (!S_ISDIR(st.st_mode))
-          throw std::runtime_error("--out: '" + path + "' exists and is not a directory");
-      } else if (mkdir(path.c_str(), 0777) != 0 && errno != EEXIST) {
-        throw std::runtime_error("--out: cannot create '" + path + "': " + std::strerror(errno));
-      }
-    }
-  }
+  app::ParallelRuns(total, args.jobs, label, args.progress, task);
 }
 
 namespace {
@@ -155,10 +107,7 @@ void Table2(const ReproduceArgs& a) {
     const std::uint64_t seed = a.seed + static_cast<std::uint64_t>(k);
     auto opt = MakeOptimizer(c.alg, preset.settings, p, seed);
     const RunResult r = Minimize(*opt, p, ev, Budget::Cycles(last), seed);
-    c.curve[k].assign(last + 1, std::nan(""));
-    for (const TracePoint& tp : r.trace) {
-      for (int cy = tp.cycle; cy <= last; ++cy) c.curve[k][cy] = tp.best.J;
-    }
+    c.curve[k] = app::BestPerCycle(r, last).J;
     for (int j = 0; j < 3; ++j) c.best[k][j] = c.curve[k][checkpoints[j] / scale];
     return c.f + " " + c.alg;
   });
@@ -173,11 +122,12 @@ void Table2(const ReproduceArgs& a) {
     std::snprintf(head[j], sizeof head[j], "%d cycles", checkpoints[j] / scale);
   std::printf("%-9s %-5s %28s %28s %28s\n", "function", "alg", head[0], head[1], head[2]);
   for (const Cell& c : cells) {
-    double mean[3] = {0, 0, 0}, sd[3] = {0, 0, 0};
+    double mean[3], sd[3];
     for (int j = 0; j < 3; ++j) {
-      for (const auto& b : c.best) mean[j] += b[j] / runs;
-      for (const auto& b : c.best) sd[j] += (b[j] - mean[j]) * (b[j] - mean[j]);
-      sd[j] = runs > 1 ? std::sqrt(sd[j] / (runs - 1)) : 0;
+      std::vector<double> at;
+      for (const auto& b : c.best) at.push_back(b[j]);
+      mean[j] = app::Mean(at);
+      sd[j] = app::Std(at);
     }
     const PaperRow* paper = nullptr;
     for (const auto& pr : kTable2) {
@@ -201,7 +151,6 @@ void Table2(const ReproduceArgs& a) {
          {"mean_curve", MeanCurve(c.curve)},
          {"runs", per_run}});
   }
-  MakeOutputDirectory(a.out);
   app::WriteJsonFile(a.out + "/table2.json", {{"experiment", "table2"},
                                               {"dimension", 30},
                                               {"rows", rows},
@@ -235,8 +184,8 @@ void AddReproduceCommand(CLI::App& app) {
       ->check(CLI::ExistingFile)
       ->capture_default_str();
   cmd->add_flag("--quick", args->quick,
-                "CI scale: a tenth of table2's cycles and 10 runs, 20 cycles and 3 runs for "
-                "the others");
+                "CI scale: table2 at a tenth of its cycles (100 runs), the others 3 runs of 20 "
+                "cycles; --runs can only lower these");
   cmd->add_flag("!--no-plot", args->plot, "Write the numbers only, skip the PNG figures");
   cmd->add_option("--jobs", args->jobs, "Runs in parallel (0: one per core)")
       ->check(CLI::Range(0, 1024));
@@ -246,7 +195,7 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->callback([args] {
     const std::string& e = args->experiment;
     const bool all = e == "all";
-    MakeOutputDirectory(args->out);  // before any run: a bad --out fails at once
+    app::MakeDirectories(args->out, "--out");  // before any run: a bad --out fails at once
     if (all || e == "table2") Table2(*args);
     if (all || e == "fig5") Fig5(*args);
     if (all || e == "fig6-8") Fig6to8(*args);

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "apiary/app/result_json.hpp"
+#include "apiary/app/runs.hpp"
 #include "apiary/benchmark_functions.hpp"
 #include "apiary/formation_problem.hpp"
 #include "commands.hpp"
@@ -60,43 +61,9 @@ struct Experiment {
 
 double Nan() { return std::numeric_limits<double>::quiet_NaN(); }
 
-// Best-so-far J and evaluations at every cycle 0..cycles (step function of the trace).
-void PerCycle(const RunResult& r, int cycles, std::vector<double>& J, std::vector<double>& ev) {
-  J.assign(cycles + 1, Nan());
-  ev.assign(cycles + 1, Nan());
-  std::size_t k = 0;
-  double j = Nan(), e = Nan();
-  for (int c = 0; c <= cycles; ++c) {
-    while (k < r.trace.size() && r.trace[k].cycle <= c) {
-      j = r.trace[k].best.J;
-      e = static_cast<double>(r.trace[k].evaluations);
-      ++k;
-    }
-    J[c] = j;
-    ev[c] = e;
-  }
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return Nan();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? Nan() : s / static_cast<double>(v.size());
-}
-
-double Std(const std::vector<double>& v) {
-  if (v.size() < 2) return 0;
-  const double m = Mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
+using app::Mean;
+using app::Median;
+using app::Std;
 
 // Everything the plots need of a scenario besides the plan: targets, limits, bounds.
 json ScenarioInfo(const Scenario& sc, const std::string& file) {
@@ -144,7 +111,11 @@ Summary Summarise(const Series& s, int cycles) {
   Summary out;
   const std::size_t n = s.runs.size();
   std::vector<std::vector<double>> J(n), ev(n);
-  for (std::size_t k = 0; k < n; ++k) PerCycle(s.runs[k], cycles, J[k], ev[k]);
+  for (std::size_t k = 0; k < n; ++k) {
+    app::PerCycle pc = app::BestPerCycle(s.runs[k], cycles);
+    J[k] = std::move(pc.J);
+    ev[k] = std::move(pc.evaluations);
+  }
   for (int c = 0; c <= cycles; ++c) {
     std::vector<double> col, ecol;
     for (std::size_t k = 0; k < n; ++k) {
@@ -183,10 +154,8 @@ Summary Summarise(const Series& s, int cycles) {
 json SeriesToJson(const Series& s, const Summary& m, int cycles) {
   json runs = json::array();
   for (const RunResult& r : s.runs) {
-    std::vector<double> J, ev;
-    PerCycle(r, cycles, J, ev);
     runs.push_back({{"seed", r.seed},
-                    {"J", J},
+                    {"J", app::BestPerCycle(r, cycles).J},
                     {"final", app::ObjectiveToJson(r.best)},
                     {"evaluations", r.evaluations},
                     {"cycles", r.cycles},
@@ -291,7 +260,6 @@ void RunExperiment(const ReproduceArgs& args, const Experiment& e) {
     return s.problem->name + " " + s.variant->label + " seed " + std::to_string(seed);
   });
 
-  MakeOutputDirectory(args.out);
   std::vector<Summary> sums;
   json jseries = json::array();
   for (const Series& s : series) {

@@ -3,7 +3,6 @@
 // through the worker farm; the agents fly the plan in accelerated time and report. Prints
 // a summary and exits 0 only if the planner succeeded, every agent arrived, and no agent
 // saw a breach. Every process it started is stopped before it exits.
-#include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -14,6 +13,7 @@
 #include <optional>
 #include <thread>
 
+#include "apiary/app/runs.hpp"
 #include "apiary/config.hpp"
 #include "apiary/dds/convert.hpp"
 #include "apiary/dds/node.hpp"
@@ -64,14 +64,7 @@ int main(int argc, char** argv) {
     service::InstallStopHandlers();
     const Scenario sc = LoadScenarioFile(scenario_file);
     const std::string bin = service::ExecutableDir();
-    for (std::string d = logs, acc; !d.empty();) {  // mkdir -p
-      const auto cut = d.find('/');
-      acc += d.substr(0, cut);
-      mkdir(acc.c_str(), 0755);
-      if (cut == std::string::npos) break;
-      acc += '/';
-      d = d.substr(cut + 1);
-    }
+    app::MakeDirectories(logs, "--logs");
     const std::string dom = std::to_string(domain);
     std::printf(
         "demo: scenario %s, %d UAVs, %d worker%s, domain %d (loopback), time scale %g, logs in "

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   app.add_option("--kernel", kernel, "Evaluation kernel (auto, scalar, sse2, avx2, avx512)")
-      ->check(CLI::IsMember({"auto", "scalar", "sse2", "avx2", "avx512"}))
+      ->check(CLI::IsMember(KernelChoices()))
       ->capture_default_str();
   app.add_option("--json", json, "Also write the figures as JSON");
   CLI11_PARSE(app, argc, argv);

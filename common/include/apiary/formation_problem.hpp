@@ -30,6 +30,8 @@ std::string KernelName(Kernel k);
 // "auto" (the fastest this CPU runs), "scalar", "sse2", "avx2", "avx512"; throws
 // std::invalid_argument naming the value otherwise.
 Kernel ParseKernel(const std::string& name);
+// The names ParseKernel takes: "auto", then every kernel's (for command-line checks).
+const std::vector<std::string>& KernelChoices();
 bool KernelSupported(Kernel k);
 Kernel FastestKernel();
 

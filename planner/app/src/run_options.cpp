@@ -52,7 +52,7 @@ void RunOptions::Register(CLI::App& cmd) {
   cmd.add_option("--kernel", kernel,
                  "Evaluation kernel: auto (fastest on this CPU), scalar (the reference), sse2, "
                  "avx2, avx512")
-      ->check(CLI::IsMember({"auto", "scalar", "sse2", "avx2", "avx512"}))
+      ->check(CLI::IsMember(KernelChoices()))
       ->capture_default_str();
   cmd.add_option("--progress", progress, "Progress bar: auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}))
