@@ -12,10 +12,13 @@ Flight::Flight(const UavState& initial, double dt_p_s, const std::vector<Control
   samples_.reserve(controls.size() * steps_per_segment + 1);
   samples_.push_back(initial);
   UavState s = initial;
+  const dynamics::Constants<double> k_air = airframe.constants();
   for (const Control& u : controls) {
+    const dynamics::SegmentInput<double> in = SegmentInputOf(u, airframe);
     for (int k = 0; k < steps_per_segment; ++k) {
-      s = Rk4Step(s, u, airframe, h_);
-      if (!left_at_ && !(s.v > limits.v_min_mps && std::abs(s.gamma) < limits.gamma_max_rad)) {
+      s = dynamics::Rk4Step<dynamics::StdMath<double>>(s, in, k_air, h_);
+      if (!left_at_ &&
+          !dynamics::InsideModel(s.v, s.gamma, limits.v_min_mps, limits.gamma_max_rad)) {
         left_at_ = h_ * static_cast<double>(samples_.size());
       }
       samples_.push_back(s);

@@ -1,29 +1,9 @@
-# The numerical core: Eigen, SLEEF (vector sin/cos) and the standard library only
-# (no DDS, no YAML, no I/O).
-add_library(apiary_core
-  src/model.cpp
-  src/scenario.cpp
-  src/problem.cpp
-  src/formation_problem.cpp
-  src/benchmark_functions.cpp
-  src/evaluator.cpp
-  src/optimizer.cpp
-  src/abc.cpp
-  src/pso.cpp
-  src/ga.cpp
-  src/hpsoga.cpp
-  src/cmaes.cpp
-  src/batch_kernel_sse2.cpp
-  src/batch_kernel_avx2.cpp
-  src/batch_kernel_avx512.cpp
-)
-# Each batch kernel is compiled for its own instruction set only; the library picks one
-# at run time (FastestKernel), so the binary still runs on a CPU without AVX2/AVX-512.
-set_source_files_properties(src/batch_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-set_source_files_properties(src/batch_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mfma")
-target_include_directories(apiary_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(apiary_core PRIVATE ${SLEEF_INCLUDE_DIR})
-target_link_libraries(apiary_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE ${SLEEF_LIBRARY} apiary_warnings)
-
-add_subdirectory(config)
+# What the processes share, one library per layer (dependencies point down only):
+#   core/     apiary_core     the numerical core: Eigen, SLEEF and std only
+#   yaml/     apiary_yaml     YAML scenario and preset files -> the core's structs
+#   dds/      apiary_dds      DDS adapters: participants, QoS, IDL <-> core, the worker farm
+#   process/  apiary_process  process plumbing: signals, child processes, log sinks
+add_subdirectory(core)
+add_subdirectory(yaml)
 add_subdirectory(dds)
+add_subdirectory(process)

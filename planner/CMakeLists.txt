@@ -1,35 +1,52 @@
-# Application layer: JSON results, progress, the offline `apiary` command.
+# planner/: the planning side. One folder per binary, named after it:
+#   app/                the application layer shared by `apiary` and `apiary-planner`
+#                       (plan files and JSON results, progress, parallel runs, run options)
+#   apiary/             `apiary`, the offline command (plan, evaluate, compare, reproduce, ...)
+#   apiary-planner/     the planner process (role: Planner)
+#   apiary-worker/      an evaluation worker of the farm (role: Worker)
+#   apiary-demo/        the demo launcher: a whole swarm on loopback (role: Demo)
+#   apiary-station/     a minimal ground station (role: Station)
+#   apiary-farm-bench/  the farm throughput benchmark
 add_library(apiary_app app/src/result_json.cpp app/src/progress.cpp app/src/run_options.cpp app/src/bench_support.cpp
             app/src/runs.cpp)
 target_include_directories(apiary_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
-target_link_libraries(apiary_app PUBLIC apiary_core apiary_config nlohmann_json::nlohmann_json CLI11::CLI11
+target_link_libraries(apiary_app PUBLIC apiary_core apiary_yaml nlohmann_json::nlohmann_json CLI11::CLI11
                       PRIVATE apiary_warnings)
 
-add_executable(apiary cli/main.cpp cli/plan_command.cpp cli/functions_command.cpp
-               cli/bench_command.cpp cli/compare_command.cpp cli/reproduce_command.cpp
-               cli/reproduce_formation.cpp)
-target_link_libraries(apiary PRIVATE apiary_app CLI11::CLI11 apiary_warnings)
+add_executable(apiary apiary/main.cpp apiary/plan_command.cpp apiary/functions_command.cpp
+               apiary/bench_command.cpp apiary/compare_command.cpp apiary/reproduce_command.cpp
+               apiary/reproduce_formation.cpp)
+target_link_libraries(apiary PRIVATE apiary_app apiary_process CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
                                           APIARY_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
-# The DDS service processes.
-add_executable(apiary-worker service/worker_main.cpp)
-target_link_libraries(apiary-worker PRIVATE apiary_dds CLI11::CLI11 apiary_warnings)
+# The service roles are libraries, so that tests can drive them without starting processes.
+add_library(apiary_worker_role apiary-worker/worker.cpp)
+target_include_directories(apiary_worker_role PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apiary-worker)
+target_link_libraries(apiary_worker_role PUBLIC apiary_dds PRIVATE apiary_warnings)
+add_executable(apiary-worker apiary-worker/main.cpp)
+target_link_libraries(apiary-worker PRIVATE apiary_worker_role apiary_process CLI11::CLI11 apiary_warnings)
 
-add_executable(apiary-planner service/planner_main.cpp)
-target_link_libraries(apiary-planner PRIVATE apiary_dds apiary_app CLI11::CLI11 apiary_warnings)
+add_library(apiary_planner_role apiary-planner/planner.cpp)
+target_include_directories(apiary_planner_role PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apiary-planner)
+target_link_libraries(apiary_planner_role PUBLIC apiary_dds apiary_app PRIVATE apiary_warnings)
+add_executable(apiary-planner apiary-planner/main.cpp)
+target_link_libraries(apiary-planner PRIVATE apiary_planner_role apiary_process CLI11::CLI11 apiary_warnings)
 
-add_library(apiary_process service/process.cpp)
-target_include_directories(apiary_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/service)
-target_link_libraries(apiary_process PRIVATE apiary_warnings)
-
-add_executable(apiary-demo service/demo_main.cpp)
-target_link_libraries(apiary-demo PRIVATE apiary_dds apiary_app apiary_process CLI11::CLI11 apiary_warnings)
+add_library(apiary_demo_role apiary-demo/demo.cpp)
+target_include_directories(apiary_demo_role PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apiary-demo)
+target_link_libraries(apiary_demo_role PUBLIC apiary_dds apiary_app apiary_process PRIVATE apiary_warnings)
+target_compile_definitions(apiary_demo_role PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+add_executable(apiary-demo apiary-demo/main.cpp)
+target_link_libraries(apiary-demo PRIVATE apiary_demo_role CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary-demo PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
-add_executable(apiary-station service/station_main.cpp)
-target_link_libraries(apiary-station PRIVATE apiary_dds CLI11::CLI11 apiary_warnings)
+add_library(apiary_station_role apiary-station/station.cpp)
+target_include_directories(apiary_station_role PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apiary-station)
+target_link_libraries(apiary_station_role PUBLIC apiary_dds PRIVATE apiary_warnings)
+add_executable(apiary-station apiary-station/main.cpp)
+target_link_libraries(apiary-station PRIVATE apiary_station_role apiary_process CLI11::CLI11 apiary_warnings)
 
-add_executable(apiary-farm-bench service/farm_bench_main.cpp)
+add_executable(apiary-farm-bench apiary-farm-bench/main.cpp)
 target_link_libraries(apiary-farm-bench PRIVATE apiary_dds apiary_app apiary_process CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary-farm-bench PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

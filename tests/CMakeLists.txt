@@ -13,7 +13,7 @@ target_compile_definitions(core_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURC
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(dds_unit_tests test_dds_convert.cpp)
-target_link_libraries(dds_unit_tests PRIVATE apiary_dds apiary_config apiary_flight GTest::gtest_main apiary_warnings)
+target_link_libraries(dds_unit_tests PRIVATE apiary_dds apiary_yaml apiary_flight GTest::gtest_main apiary_warnings)
 target_compile_definitions(dds_unit_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

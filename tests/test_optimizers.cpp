@@ -6,7 +6,7 @@
 
 #include "apiary/config.hpp"
 
-#include "../common/src/algorithms.hpp"
+#include "../common/core/src/algorithms.hpp"
 #include "apiary/benchmark_functions.hpp"
 #include "apiary/formation_problem.hpp"
 #include "apiary/optimizer.hpp"

@@ -1,5 +1,8 @@
 #include "apiary/dds/farm_evaluator.hpp"
 
+#include "apiary/log.hpp"
+#include "apiary/scenario.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <thread>
@@ -23,10 +26,7 @@ FarmEvaluator::FarmEvaluator(Node& node, const FarmOptions& options)
       node_.Reader<msg::WorkerAnnounce_PubSubType>(kAnnounceTopic, kWorkReader, &announce_);
   result_reader_ = node_.Reader<msg::EvalResult_PubSubType>(kResultTopic, kWorkReader, &results_);
   problem_writer_ = node_.Writer<msg::EvalProblem_PubSubType>(kProblemTopic, kProblemWriter);
-  if (options_.local_threads > 1)
-    local_ = std::make_unique<ThreadPoolEvaluator>(options_.local_threads);
-  else
-    local_ = std::make_unique<SerialEvaluator>();
+  local_ = MakeEvaluator(std::max(1, options_.local_threads));
 }
 
 FarmEvaluator::~FarmEvaluator() {
@@ -52,10 +52,8 @@ void FarmEvaluator::Poll() {
   while (auto a = announce_.TryPop()) {
     if (!IsValidWorkerName(a->worker())) {
       ++stats_.rejected;
-      std::fprintf(
-          stderr,
-          "planner: rejected a worker announcement: worker = '%s': must be 1-64 of [A-Za-z0-9_-]\n",
-          a->worker().c_str());
+      log::Warning("rejected a worker announcement: worker = '" + a->worker() +
+                   "': must be 1-64 of [A-Za-z0-9_-]");
       continue;
     }
     Worker& w = workers_[a->worker()];
@@ -69,8 +67,8 @@ void FarmEvaluator::Poll() {
   for (auto& [name, w] : workers_) {
     if (w.alive && now - w.last_seen > std::chrono::duration<double>(options_.worker_timeout_s)) {
       w.alive = false;
-      std::fprintf(stderr, "planner: worker '%s' silent for %.1f s: taken out of the pool\n",
-                   name.c_str(), options_.worker_timeout_s);
+      log::Warning("worker '" + name + "' silent for " + FormatNumber(options_.worker_timeout_s) +
+                   " s: taken out of the pool");
     }
   }
 }
@@ -130,10 +128,9 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       const bool late = now - c.sent > std::chrono::duration<double>(options_.chunk_timeout_s);
       if (!Ready(w) || late) {
         if (late) {
-          std::fprintf(stderr,
-                       "planner: worker '%s' did not answer batch %llu in %.1f s: re-sending\n",
-                       c.worker.c_str(), static_cast<unsigned long long>(c.batch_id),
-                       options_.chunk_timeout_s);
+          log::Warning("worker '" + c.worker + "' did not answer batch " +
+                       std::to_string(c.batch_id) + " in " +
+                       FormatNumber(options_.chunk_timeout_s) + " s: re-sending");
           w.alive = false;  // a worker that misses a deadline is not trusted with more
         }
         w.inflight = std::max(0, w.inflight - 1);
@@ -226,8 +223,7 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       }
       if (!problem_text.empty()) {
         ++stats_.rejected;
-        std::fprintf(stderr, "planner: rejected a result from '%s': %s\n", r->worker().c_str(),
-                     problem_text.c_str());
+        log::Warning("rejected a result from '" + r->worker() + "': " + problem_text);
       }
       r = results_.TryPop();
     }

@@ -1,5 +1,7 @@
 #include "apiary/dds/node.hpp"
 
+#include "apiary/log.hpp"
+
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -58,10 +60,8 @@ Node::Node(const NodeOptions& options) : options_(options) {
     // RTPS ports are 7400 + 250 * domain + ...: above domain 100 they reach Linux's
     // ephemeral range (32768+), where a port taken by any socket silently cuts a
     // participant off (seen here: one agent never heard, every run).
-    std::fprintf(stderr,
-                 "apiary: warning: DDS domain %d puts RTPS ports in the ephemeral port range; "
-                 "use a domain <= 100 (docs/dds.md)\n",
-                 options_.domain);
+    log::Warning("DDS domain " + std::to_string(options_.domain) +
+                 " puts RTPS ports in the ephemeral port range; use a domain <= 100 (docs/dds.md)");
   }
   LoadProfiles(options_.qos_file.empty() ? DefaultQosFile() : options_.qos_file);
   auto* factory = DomainParticipantFactory::get_instance();

@@ -1,0 +1,25 @@
+// apiary-agent: one simulated UAV that flies Apiary plans over DDS (role: agent.hpp).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "agent.hpp"
+#include "apiary/config.hpp"
+#include "apiary/process/log_sink.hpp"
+#include "apiary/process/signals.hpp"
+
+int main(int argc, char** argv) {
+  using namespace apiary::service;
+  CLI::App app{"apiary-agent - one simulated UAV that flies Apiary plans over DDS"};
+  AgentOptions o;
+  RegisterAgentOptions(app, o);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    LogToStderr("agent " + std::to_string(o.uav));
+    InstallStopHandlers();
+    Agent agent(o, apiary::LoadScenarioFile(o.scenario));
+    return agent.Run(StopRequested());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "apiary-agent: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,206 @@
+#include "demo.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+#include "apiary/app/runs.hpp"
+#include "apiary/config.hpp"
+#include "apiary/dds/convert.hpp"
+#include "apiary/dds/node.hpp"
+#include "apiary/dds/sample_queue.hpp"
+#include "apiary/dds/topics.hpp"
+#include "apiary/process/child_process.hpp"
+#include "apiary_msgsPubSubTypes.h"
+
+namespace apiary::service {
+
+using namespace apiary::dds;
+using namespace std::chrono_literals;
+
+void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
+  app.add_option("--scenario", o.scenario_file, "Scenario YAML")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  app.add_option("--workers", o.workers, "Worker processes")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
+  app.add_option("--worker-threads", o.worker_threads, "Threads per worker")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id for the whole swarm")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--time-scale", o.time_scale, "Simulated seconds per wall second")
+      ->check(CLI::Range(0.1, 10000.0))
+      ->capture_default_str();
+  app.add_option("--timeout-s", o.timeout_s, "Give up after this many wall seconds")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str();
+  app.add_option("--logs", o.logs, "Directory for the processes' logs")->capture_default_str();
+  app.add_option("--output", o.output, "The planner's plan file")->capture_default_str();
+  app.add_option("--planner-arg", o.planner_args,
+                 "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");
+}
+
+bool DemoOutcome::ok() const {
+  return !failed && done && rejections.empty() && breaches.empty() &&
+         static_cast<int>(arrived.size()) == num_uavs;
+}
+
+void DemoOutcome::Print(std::FILE* f) const {
+  const DemoOutcome& out = *this;
+  std::fprintf(f, "\n=== Apiary demo summary (%s) ===\n", out.scenario_name.c_str());
+  if (done) {
+    std::fprintf(
+        f,
+        "plan: T = %.3f s, J = %.6g (J1 = %.6g, J2 = %.6g, J3 = %.6g), planner's formation error "
+        "%.1f m\n",
+        done->best_t_s(), done->best_j(), done->best_j1(), done->best_j2(), done->best_j3(),
+        done->formation_error_m());
+    std::fprintf(
+        f,
+        "planner: %llu evaluations, %.0f evaluations/s, %s; rejected samples %llu, re-sent "
+        "chunks %llu\n",
+        static_cast<unsigned long long>(done->evaluations()), done->evaluations_per_s(),
+        done->message().c_str(), static_cast<unsigned long long>(done->rejected_samples()),
+        static_cast<unsigned long long>(done->resent_chunks()));
+  }
+  double worst = 0;
+  for (const auto& [id, r] : arrived) {
+    std::fprintf(
+        f, "agent %d: arrived at t = %.2f s, terminal formation error %.1f m, %u breaches seen\n",
+        id, r.sim_time_s(), r.formation_error_m(), r.breaches());
+    worst = std::max(worst, r.formation_error_m());
+  }
+  for (const auto& r : rejections)
+    std::fprintf(f, "agent %u REJECTED the plan: %s\n", r.uav_id(), r.detail().c_str());
+  for (const auto& r : breaches) {
+    std::fprintf(f, "agent %u saw a %s breach with UAV %u at t = %.2f s (%.1f m)\n", r.uav_id(),
+                 r.kind() == kSafeBreach ? "d_safe" : "d_comm", r.other_uav_id(), r.sim_time_s(),
+                 r.distance_m());
+  }
+  std::fprintf(
+      f,
+      "breaches seen by the agents: %zu; agents arrived: %zu of %d; worst terminal formation "
+      "error %.1f m\n",
+      breaches.size(), arrived.size(), out.num_uavs, worst);
+  if (failed) std::fprintf(f, "FAILED: %s\n", why.c_str());
+  std::fprintf(f, "demo: %s\n", ok() ? "OK" : "FAILED");
+}
+
+DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
+  const std::string& scenario_file = o_.scenario_file;
+  const int workers = o_.workers, domain = o_.domain, worker_threads = o_.worker_threads;
+  const double time_scale = o_.time_scale, timeout_s = o_.timeout_s;
+  const std::string &logs = o_.logs, &output = o_.output;
+  const std::vector<std::string>& planner_args = o_.planner_args;
+  DemoOutcome out;
+  std::vector<std::unique_ptr<ChildProcess>> agents, farm;
+  std::unique_ptr<ChildProcess> planner;
+  const Scenario sc = LoadScenarioFile(scenario_file);
+  out.scenario_name = sc.name;
+  out.num_uavs = sc.num_uavs();
+  const std::string bin = ExecutableDir();
+  app::MakeDirectories(logs, "--logs");
+  const std::string dom = std::to_string(domain);
+  std::printf(
+      "demo: scenario %s, %d UAVs, %d worker%s, domain %d (loopback), time scale %g, logs in "
+      "%s/\n",
+      sc.name.c_str(), out.num_uavs, workers, workers == 1 ? "" : "s", domain, time_scale,
+      logs.c_str());
+  std::fflush(stdout);
+  // Our own participant first, so the agents' transient-local reports reach us.
+  std::map<int, std::unique_ptr<SampleQueue<msg::AgentReport_>>> reports;
+  SampleQueue<msg::PlannerStatus_> status;
+  Node node({domain, Network::kLoopback, "", "demo-monitor"});
+  for (const UavSpec& u : sc.uavs) {
+    reports[u.id] = std::make_unique<SampleQueue<msg::AgentReport_>>();
+    node.Reader<msg::AgentReport_PubSubType>(ReportTopic(u.id), kReportReader, reports[u.id].get());
+  }
+  node.Reader<msg::PlannerStatus_PubSubType>(kStatusTopic, kLatchedReader, &status);
+
+  const std::string wall = std::to_string(static_cast<int>(timeout_s));
+  for (const UavSpec& u : sc.uavs) {
+    const std::string id = std::to_string(u.id);
+    agents.push_back(std::make_unique<ChildProcess>(
+        "agent " + id,
+        std::vector<std::string>{bin + "/apiary-agent", "--scenario", scenario_file, "--uav", id,
+                                 "--domain", dom, "--exit-after-arrival", "--max-wall-s", wall},
+        logs + "/agent" + id + ".log"));
+  }
+  for (int w = 1; w <= workers; ++w) {
+    const std::string name = "worker" + std::to_string(w);
+    farm.push_back(std::make_unique<ChildProcess>(
+        name,
+        std::vector<std::string>{bin + "/apiary-worker", "--name", name, "--domain", dom,
+                                 "--threads", std::to_string(worker_threads)},
+        logs + "/" + name + ".log"));
+  }
+  std::vector<std::string> pargs{bin + "/apiary-planner",
+                                 "--scenario",
+                                 scenario_file,
+                                 "--domain",
+                                 dom,
+                                 "--time-scale",
+                                 std::to_string(time_scale),
+                                 "--min-workers",
+                                 std::to_string(workers),
+                                 "--output",
+                                 output,
+                                 "--progress",
+                                 "never",
+                                 "--threads",
+                                 "1"};
+  pargs.insert(pargs.end(), planner_args.begin(), planner_args.end());
+  planner = std::make_unique<ChildProcess>("planner", pargs, logs + "/planner.log");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_line = std::chrono::steady_clock::now();
+  while (!stop) {
+    while (auto s = status.TryPop()) {
+      if (s->phase() == kDone) out.done = *s;
+      if (s->phase() == kFailed) {
+        out.failed = true;
+        out.why = "planner: " + s->message();
+      }
+      // A progress line every 5 s of wall time.
+      if (s->phase() == kOptimising && std::chrono::steady_clock::now() - last_line > 5s) {
+        last_line = std::chrono::steady_clock::now();
+        std::printf("demo: planner cycle %u, best J %.6g, %.0f evaluations/s, %u workers\n",
+                    s->cycle(), s->best_j(), s->evaluations_per_s(), s->workers());
+        std::fflush(stdout);
+      }
+    }
+    for (auto& [id, q] : reports) {
+      while (auto r = q->TryPop()) {
+        if (r->kind() == kArrived) out.arrived[id] = *r;
+        if (r->kind() == kSafeBreach || r->kind() == kCommBreach) out.breaches.push_back(*r);
+        if (r->kind() == kPlanRejected) out.rejections.push_back(*r);
+      }
+    }
+    if (out.failed || !out.rejections.empty()) break;
+    if (planner->Exited() && planner->exit_code() != 0 && !out.done) {
+      out.failed = true;
+      out.why = "apiary-planner exited with status " + std::to_string(planner->exit_code()) +
+                " (see " + logs + "/planner.log)";
+      break;
+    }
+    if (out.done && static_cast<int>(out.arrived.size()) == out.num_uavs) break;
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
+      out.failed = true;
+      out.why = "timed out after " + std::to_string(timeout_s) + " s (" +
+                std::to_string(out.arrived.size()) + " of " + std::to_string(out.num_uavs) +
+                " agents out.arrived)";
+      break;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  for (auto& p : farm) p->Stop();
+  for (auto& p : agents) p->Stop();
+  planner->Stop();
+  return out;
+}
+
+}  // namespace apiary::service

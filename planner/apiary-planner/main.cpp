@@ -1,0 +1,26 @@
+// apiary-planner: plans formation reconfigurations from live agent states over DDS
+// (role: planner.hpp).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "apiary/config.hpp"
+#include "apiary/process/log_sink.hpp"
+#include "apiary/process/signals.hpp"
+#include "planner.hpp"
+
+int main(int argc, char** argv) {
+  using namespace apiary::service;
+  CLI::App app{"apiary-planner - plans formation reconfigurations from live agent states over DDS"};
+  PlannerOptions o;
+  RegisterPlannerOptions(app, o);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    LogToStderr("planner");
+    InstallStopHandlers();
+    Planner planner(o, apiary::LoadScenarioFile(o.scenario));
+    return planner.Run(StopRequested());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "apiary-planner: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,61 @@
+// The planner role: plans a reconfiguration from the agents' live states over DDS.
+//
+// Waits (bounded) for a fresh state from every UAV of the scenario, builds the problem from
+// those states and the scenario's target formation, runs the optimiser through the DDS
+// worker farm, publishes progress on rt/apiary/planner/status and the plan on
+// rt/apiary/uav<ID>/plan. With --serve it then takes formation requests from
+// rt/apiary/formation/request. A missing or stale state is an error on the status topic
+// and the console, never a plan built on guessed states.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "apiary/app/run_options.hpp"
+#include "apiary/dds/farm_evaluator.hpp"
+#include "apiary/scenario.hpp"
+#include "apiary_msgs.h"
+
+namespace apiary::service {
+
+namespace msg = apiary_msgs::msg::dds_;
+
+struct PlannerOptions {
+  std::string scenario;
+  int domain = 0;
+  std::string network = "loopback", qos;
+  app::RunOptions run;
+  std::string workers_mode = "local";
+  int min_workers = 0;
+  double worker_wait_s = 10;
+  double state_timeout_s = 10;
+  double state_max_age_s = 2;
+  double time_scale = 40;
+  double start_delay_s = 1.0;
+  bool serve = false;
+  std::string output;
+  dds::FarmOptions farm;
+};
+
+// Registers every option of apiary-planner on `app`, bound to `o`.
+void RegisterPlannerOptions(CLI::App& app, PlannerOptions& o);
+
+// Applies a ground station's formation request to `s` (a copy of the planner's scenario):
+// "" if it is valid, else why not (field, value and rule). No network.
+std::string ApplyFormationRequest(const msg::FormationRequest_& r, Scenario& s);
+
+class Planner {
+ public:
+  Planner(const PlannerOptions& o, Scenario base);
+  ~Planner();
+  // Once: plan the scenario file's target; 0 on success. Serve: answer requests until `stop`.
+  int Run(const std::atomic<bool>& stop);
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace apiary::service

@@ -1,0 +1,111 @@
+// `apiary plan` and `apiary evaluate`.
+#include <cstdio>
+#include <memory>
+
+#include "apiary/app/progress.hpp"
+#include "apiary/app/result_json.hpp"
+#include "apiary/config.hpp"
+#include "apiary/formation_problem.hpp"
+#include "commands.hpp"
+
+namespace apiary::cli {
+namespace {
+
+std::string Fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+struct PlanArgs {
+  std::string scenario;
+  std::string output;
+  RunOptions run;
+};
+
+void RunPlan(const PlanArgs& a) {
+  const Scenario scenario = LoadScenarioFile(a.scenario);
+  const FormationProblem problem(scenario, a.run.ResolveKernel());
+  OptimizerPreset preset = a.run.ResolvePreset();
+  const Budget budget = a.run.ResolveBudget(preset);
+  FitGaHorizon(preset.settings, budget);
+  const std::string name = a.run.ResolveOptimizer(preset);
+  const int threads = a.run.ResolveThreads();
+  auto evaluator = MakeEvaluator(threads);
+  auto opt = MakeOptimizer(name, preset.settings, problem, a.run.seed);
+
+  app::ProgressBar bar(name, static_cast<double>(budget.amount), a.run.progress);
+  const bool by_cycles = budget.kind == Budget::Kind::kCycles;
+  const RunResult r =
+      Minimize(*opt, problem, *evaluator, budget, a.run.seed, [&](const TracePoint& p) {
+        bar.Update(by_cycles ? p.cycle : static_cast<double>(p.evaluations),
+                   "cycle " + std::to_string(p.cycle) + "  J " + Fmt("%.6g", p.best.J) + "  T " +
+                       Fmt("%.1f", p.best.T) + " s");
+      });
+  bar.Finish();
+
+  const Objective& o = r.best;
+  std::printf("scenario %s (%d UAVs, D = %d), optimizer %s, seed %llu\n", scenario.name.c_str(),
+              scenario.num_uavs(), problem.dimension(), name.c_str(),
+              static_cast<unsigned long long>(a.run.seed));
+  std::printf("T = %.3f s   J = %.6g   J1 = %.6g   J2 = %.6g   J3 = %.6g\n", o.T, o.J, o.J1, o.J2,
+              o.J3);
+  std::printf("feasible: %s (J1 = J2 = 0 and inside the model: %s)\n", o.feasible() ? "yes" : "no",
+              o.in_model ? "yes" : "no");
+  std::printf("terminal formation error: %.3f m (worst UAV)\n", o.formation_error_m);
+  std::printf("evaluations: %lld in %d cycles, %.2f s, %.0f evals/s, %d thread%s, %s kernel\n",
+              r.evaluations, r.cycles, r.wall_s,
+              r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0.0, threads,
+              threads == 1 ? "" : "s", KernelName(problem.kernel()).c_str());
+  if (!a.output.empty()) {
+    app::WriteJsonFile(a.output, app::PlanToJson(problem, r, {a.scenario, budget, threads}));
+    std::printf("wrote %s\n", a.output.c_str());
+  }
+}
+
+struct EvaluateArgs {
+  std::string scenario;
+  std::string candidate;
+  std::string kernel = "auto";
+};
+
+void RunEvaluate(const EvaluateArgs& a) {
+  const FormationProblem problem(LoadScenarioFile(a.scenario), ParseKernel(a.kernel));
+  const Eigen::VectorXd x = app::ReadDecisionVector(a.candidate, problem);
+  const Objective o = problem.Evaluate(x.data());
+  std::printf("%s\n", app::ObjectiveToJson(o).dump(1).c_str());
+}
+
+}  // namespace
+
+void AddPlanCommand(CLI::App& app) {
+  auto args = std::make_shared<PlanArgs>();
+  auto* cmd = app.add_subcommand("plan", "Plan a formation reconfiguration for a scenario");
+  cmd->add_option("--scenario", args->scenario, "Scenario YAML (config/scenarios/*.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--output,-o", args->output, "Write the plan as JSON to this file");
+  args->run.Register(*cmd);
+  cmd->callback([args] { RunPlan(*args); });
+}
+
+void AddEvaluateCommand(CLI::App& app) {
+  auto args = std::make_shared<EvaluateArgs>();
+  auto* cmd = app.add_subcommand("evaluate",
+                                 "Evaluate a plan's decision vector; print its objective as JSON");
+  cmd->add_option("--scenario", args->scenario, "Scenario YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--candidate", args->candidate,
+                  "JSON file holding `decision_vector` (e.g. a plan)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option(
+         "--kernel", args->kernel,
+         "Evaluation kernel (as for plan; a plan's objective is exact with its own kernel)")
+      ->check(CLI::IsMember(KernelChoices()))
+      ->capture_default_str();
+  cmd->callback([args] { RunEvaluate(*args); });
+}
+
+}  // namespace apiary::cli
