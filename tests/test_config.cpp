@@ -96,25 +96,25 @@ TEST(ScenarioRules, ZeroSegmentsIsOutOfRange) {
 
 TEST(ScenarioRules, ValueOutOfRangeNamesTheRule) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "weight_n: 5000", "weight_n: -5")),
-            "v5.yaml:10: airframe.weight_n: = -5: must be > 0");
+            "v5.yaml:10: airframe.weight_n = -5: must be > 0");
   EXPECT_EQ(ScenarioError(Edit(V5(), "dt_p_s: [1, 100]", "dt_p_s: [100, 1]")),
-            "v5.yaml:58: cptd.dt_p_s[1]: = 1: must be > dt_p_s[0] = 100");
-  EXPECT_EQ(
-      ScenarioError(Edit(V5(), "thrust_n: [1, 200000]", "thrust_n: [300000, 200000]")),
-      "v5.yaml:12: control_bounds.thrust_n[1]: = 200000: upper bound must be > lower bound 300000");
+            "v5.yaml:58: cptd.dt_p_s[1] = 1: must be > cptd.dt_p_s[0] = 100");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "thrust_n: [1, 200000]", "thrust_n: [300000, 200000]")),
+            "v5.yaml:12: control_bounds.thrust_n[1] = 200000: must be > control_bounds.thrust_n[0] "
+            "= 300000");
 }
 
 TEST(ScenarioRules, CommRangeMustExceedSafetyDistance) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "d_comm_m: 45000", "d_comm_m: 4000")),
-            "v5.yaml:17: constraints.d_comm_m: = 4000: must be > d_safe_m = 5000");
+            "v5.yaml:17: constraints.d_comm_m = 4000: must be > constraints.d_safe_m = 5000");
 }
 
 TEST(ScenarioRules, TwoUavsStartingInsideDSafeArePhysicallyImpossible) {
   const std::string e = ScenarioError(
       Edit(V5(), "position_m: [-15000, -20000, -2000]", "position_m: [-16000, -38000, -3000]"));
   EXPECT_EQ(e,
-            "v5.yaml:28: uavs[1].position_m: = 2449.489743: UAV 1 and UAV 2 start this many "
-            "metres apart: must be >= constraints.d_safe_m = 5000");
+            "v5.yaml:28: uavs[1].position_m = 2449.489742783178 m from UAV 1: UAVs must start at "
+            "least constraints.d_safe_m = 5000 m apart");
 }
 
 TEST(ScenarioRules, TargetListMustMatchTheUavCount) {
@@ -129,26 +129,25 @@ TEST(ScenarioRules, CentreUavMustExist) {
 }
 
 TEST(ScenarioRules, CentreTargetOffsetMustBeZero) {
-  EXPECT_EQ(
-      ScenarioError(Edit(V5(), "    - [0, 0, 0]\n", "    - [0, 1000, 0]\n")),
-      "v5.yaml:53: target.offsets_m[2]: = 1000: the centre UAV's target offset must be [0, 0, 0]");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "    - [0, 0, 0]\n", "    - [0, 1000, 0]\n")),
+            "v5.yaml:53: target.offsets_m[2] = [0, 1000, 0]: the centre UAV's target offset must "
+            "be [0, 0, 0]");
 }
 
 TEST(ScenarioRules, TargetPlacesMustRespectTheDistances) {
-  EXPECT_EQ(
-      ScenarioError(Edit(V5(), "    - [-10000, 10000, 0]\n", "    - [-19000, 19000, 0]\n")),
-      "v5.yaml:52: target.offsets_m[1]: = 1414.213562: target places of UAV 1 and UAV 2 are this "
-      "many metres apart: must lie in [d_safe_m, d_comm_m] = [5000, 45000]");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "    - [-10000, 10000, 0]\n", "    - [-19000, 19000, 0]\n")),
+            "v5.yaml:52: target.offsets_m[1] = 1414.213562373095 m from the place of UAV 1: target "
+            "places must lie [d_safe_m, d_comm_m] = [5000, 45000] m apart");
 }
 
 TEST(ScenarioRules, DuplicateIdsAreAnError) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "- id: 2", "- id: 1")),
-            "v5.yaml:27: uavs[1].id: = 1: ids must be unique");
+            "v5.yaml:27: uavs[1].id = 1: ids must be unique");
 }
 
 TEST(ScenarioRules, InitialSpeedMustBeInsideTheModel) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "speed_mps: 200", "speed_mps: 0.5")),
-            "v5.yaml:24: uavs[0].speed_mps: = 0.5: must be > objective.model_limits.v_min_mps = 1");
+            "v5.yaml:24: uavs[0].speed_mps = 0.5: must be > objective.model_limits.v_min_mps = 1");
 }
 
 TEST(ScenarioRules, UnknownPenaltyModeIsAnError) {
@@ -239,7 +238,7 @@ TEST(PresetRules, MrAcceptsANumberOrPaper) {
       "p.yaml:13: abc.mr_max = 'lots': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for "
       "mr_min, 2/D for mr_max)");
   EXPECT_EQ(PresetError(Edit(Paper(), "mr_max: paper", "mr_max: 1.5")),
-            "p.yaml:13: abc.mr_max: = 1.500000: must lie in (0, 1]");
+            "p.yaml:13: abc.mr_max = 1.5: must lie in [1e-300, 1]");
 }
 
 TEST(PresetRules, BudgetNeedsExactlyOneKind) {
@@ -249,11 +248,11 @@ TEST(PresetRules, BudgetNeedsExactlyOneKind) {
 
 TEST(PresetRules, ValuesOutOfRangeAndUnknownOptimizer) {
   EXPECT_EQ(PresetError(Edit(Paper(), "p_crossover: 0.9", "p_crossover: 1.9")),
-            "p.yaml:24: ga.p_crossover: = 1.900000: must lie in [0, 1]");
+            "p.yaml:24: ga.p_crossover = 1.9: must lie in [0, 1]");
   EXPECT_EQ(PresetError(Edit(Paper(), "food_sources: 300", "food_sources: 0")),
-            "p.yaml:9: abc.food_sources = 0: must lie in [1, 100000000]");
+            "p.yaml:9: abc.food_sources = 0: must lie in [2, 100000]");
   EXPECT_EQ(PresetError(Edit(Paper(), "sequential_batch: 1 ", "sequential_batch: 0 ")),
-            "p.yaml:15: abc.sequential_batch = 0: must lie in [1, 100000000]");
+            "p.yaml:15: abc.sequential_batch = 0: must lie in [1, 100000]");
   EXPECT_EQ(PresetError(Edit(Paper(), "optimizer: mabc", "optimizer: sa")),
             "p.yaml:5: optimizer = 'sa': not a known optimizer");
 }

@@ -310,7 +310,7 @@ TEST(Optimizers, UnknownNameAndBadSettingsAreClearErrors) {
     MakeOptimizer("mabc", s, f, 1);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "abc.food_sources: = 1: must be >= 2");
+    EXPECT_STREQ(e.what(), "abc.food_sources = 1: must lie in [2, 100000]");
   }
 }
 

@@ -1,6 +1,7 @@
 # The numerical core: Eigen, SLEEF (vector sin/cos) and the standard library only
 # (no DDS, no YAML, no I/O).
 add_library(apiary_core
+  src/check.cpp
   src/log.cpp
   src/model.cpp
   src/scenario.cpp

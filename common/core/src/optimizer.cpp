@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "algorithms.hpp"
-#include "apiary/scenario.hpp"
+#include "apiary/check.hpp"
 
 namespace apiary {
 
@@ -54,67 +54,51 @@ const std::vector<std::string>& OptimizerNames() {
 }
 
 namespace {
-void RequireInt(bool ok, const std::string& field, long long v, const std::string& rule) {
-  if (!ok) throw ValidationError(field, "= " + std::to_string(v) + ": " + rule);
-}
-void RequireReal(bool ok, const std::string& field, double v, const std::string& rule) {
-  if (!ok) throw ValidationError(field, "= " + std::to_string(v) + ": " + rule);
-}
 void ValidatePso(const PsoSettings& p, const std::string& pre) {
-  RequireInt(p.particles >= 2, pre + ".particles", p.particles, "must be >= 2");
-  RequireReal(p.c1 >= 0 && std::isfinite(p.c1), pre + ".c1", p.c1, "must be finite and >= 0");
-  RequireReal(p.c2 >= 0 && std::isfinite(p.c2), pre + ".c2", p.c2, "must be finite and >= 0");
-  RequireReal(p.inertia >= 0 && p.inertia < 1.5, pre + ".inertia", p.inertia,
-              "must lie in [0, 1.5)");
-  RequireReal(p.velocity_clamp > 0 && p.velocity_clamp <= 1, pre + ".velocity_clamp",
-              p.velocity_clamp, "must lie in (0, 1]");
+  using namespace check;
+  IntIn(pre + ".particles", p.particles, 2, 100000);
+  Ge(pre + ".c1", p.c1, 0);
+  Ge(pre + ".c2", p.c2, 0);
+  InRightOpen(pre + ".inertia", p.inertia, 0, 1.5);
+  InLeftOpen(pre + ".velocity_clamp", p.velocity_clamp, 0, 1);
 }
 void ValidateGa(const GaSettings& g, const std::string& pre) {
-  RequireInt(g.population >= 2, pre + ".population", g.population, "must be >= 2");
-  RequireReal(g.p_crossover >= 0 && g.p_crossover <= 1, pre + ".p_crossover", g.p_crossover,
-              "must lie in [0, 1]");
-  RequireReal(g.p_mutation >= 0 && g.p_mutation <= 1, pre + ".p_mutation", g.p_mutation,
-              "must lie in [0, 1]");
-  RequireReal(g.beta >= 0 && g.beta <= 1, pre + ".beta", g.beta, "must lie in [0, 1]");
-  RequireReal(g.rho > 0 && std::isfinite(g.rho), pre + ".rho", g.rho, "must be finite and > 0");
-  RequireInt(g.expected_cycles >= 1, pre + ".expected_cycles", g.expected_cycles, "must be >= 1");
+  using namespace check;
+  IntIn(pre + ".population", g.population, 2, 100000);
+  InClosed(pre + ".p_crossover", g.p_crossover, 0, 1);
+  InClosed(pre + ".p_mutation", g.p_mutation, 0, 1);
+  InClosed(pre + ".beta", g.beta, 0, 1);
+  Gt(pre + ".rho", g.rho, 0);
+  IntGe(pre + ".expected_cycles", g.expected_cycles, 1);
 }
 }  // namespace
 
 void ValidateSettings(const OptimizerSettings& s) {
+  using namespace check;
   const AbcSettings& a = s.abc;
-  RequireInt(a.food_sources >= 2, "abc.food_sources", a.food_sources, "must be >= 2");
-  RequireInt(a.onlookers >= 1, "abc.onlookers", a.onlookers, "must be >= 1");
-  RequireInt(a.limit >= 1, "abc.limit", a.limit, "must be >= 1");
-  RequireInt(a.sequential_batch >= 1, "abc.sequential_batch", a.sequential_batch, "must be >= 1");
-  if (a.mr_min)
-    RequireReal(*a.mr_min > 0 && *a.mr_min <= 1, "abc.mr_min", *a.mr_min, "must lie in (0, 1]");
-  if (a.mr_max)
-    RequireReal(*a.mr_max > 0 && *a.mr_max <= 1, "abc.mr_max", *a.mr_max, "must lie in (0, 1]");
-  if (a.mr_min && a.mr_max) {
-    RequireReal(*a.mr_max >= *a.mr_min, "abc.mr_max", *a.mr_max,
-                "must be >= abc.mr_min = " + std::to_string(*a.mr_min));
-  }
+  IntIn("abc.food_sources", a.food_sources, 2, 100000);
+  IntIn("abc.onlookers", a.onlookers, 1, 100000);
+  IntIn("abc.limit", a.limit, 1, 1000000000);
+  IntIn("abc.sequential_batch", a.sequential_batch, 1, 100000);
+  // The smallest positive rate that is not a subnormal: below it 1/MR is not finite.
+  if (a.mr_min) InClosed("abc.mr_min", *a.mr_min, 1e-300, 1);
+  if (a.mr_max) InClosed("abc.mr_max", *a.mr_max, 1e-300, 1);
+  if (a.mr_min && a.mr_max) Ge("abc.mr_max", *a.mr_max, *a.mr_min, "abc.mr_min");
   ValidatePso(s.pso, "pso");
   ValidateGa(s.ga, "ga");
-  RequireInt(s.cmaes.population >= 0, "cmaes.population", s.cmaes.population,
-             "must be >= 0 (0: 4 + 3 ln D)");
-  RequireReal(s.cmaes.sigma0 > 0 && s.cmaes.sigma0 <= 1, "cmaes.sigma0", s.cmaes.sigma0,
-              "must lie in (0, 1]");
-  RequireInt(s.cmaes.max_restarts >= 0, "cmaes.max_restarts", s.cmaes.max_restarts, "must be >= 0");
-  RequireReal(s.hybrid.sigma0 > 0 && s.hybrid.sigma0 <= 1, "hybrid.sigma0", s.hybrid.sigma0,
-              "must lie in (0, 1]");
-  RequireInt(s.hybrid.sources >= 1, "hybrid.sources", s.hybrid.sources, "must be >= 1");
-  RequireInt(s.hybrid.abc_evaluations >= 0, "hybrid.abc_evaluations", s.hybrid.abc_evaluations,
-             "must be >= 0");
-  RequireReal(s.init.trim_fraction >= 0 && s.init.trim_fraction <= 1, "init.trim_fraction",
-              s.init.trim_fraction, "must lie in [0, 1]");
-  RequireReal(s.init.trim_spread >= 0 && s.init.trim_spread <= 10, "init.trim_spread",
-              s.init.trim_spread, "must lie in [0, 10]");
+  IntIn("cmaes.population", s.cmaes.population, 0, 1000000);
+  InLeftOpen("cmaes.sigma0", s.cmaes.sigma0, 0, 1);
+  IntIn("cmaes.max_restarts", s.cmaes.max_restarts, 0, 30);
+  Gt("cmaes.tol_x", s.cmaes.tol_x, 0);
+  Gt("cmaes.tol_fun", s.cmaes.tol_fun, 0);
+  InLeftOpen("hybrid.sigma0", s.hybrid.sigma0, 0, 1);
+  IntIn("hybrid.sources", s.hybrid.sources, 1, 100000);
+  IntGe("hybrid.abc_evaluations", s.hybrid.abc_evaluations, 0);
+  InClosed("init.trim_fraction", s.init.trim_fraction, 0, 1);
+  InClosed("init.trim_spread", s.init.trim_spread, 0, 10);
   ValidatePso(s.hpsoga.pso, "hpsoga.pso");
   ValidateGa(s.hpsoga.ga, "hpsoga.ga");
-  RequireReal(s.hpsoga.p_breed >= 0 && s.hpsoga.p_breed <= 1, "hpsoga.p_breed", s.hpsoga.p_breed,
-              "must lie in [0, 1]");
+  InClosed("hpsoga.p_breed", s.hpsoga.p_breed, 0, 1);
 }
 
 OptimizerSettings BestSettings(const OptimizerSettings& s) {

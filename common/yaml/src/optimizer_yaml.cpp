@@ -1,3 +1,5 @@
+#include <cstdlib>
+
 #include "yaml_reader.hpp"
 
 namespace apiary {
@@ -5,13 +7,6 @@ namespace apiary {
 std::string ReadConfigFile(const std::string& path);
 
 namespace {
-
-int Count(detail::YamlReader& r, const std::string& key) {
-  const long long v = r.Int(key);
-  if (v < 1 || v > 100000000)
-    r.Fail(key, "= " + std::to_string(v) + ": must lie in [1, 100000000]");
-  return static_cast<int>(v);
-}
 
 OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   detail::YamlReader r(root, "", &src);
@@ -33,31 +28,32 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   budget.Finish();
 
   auto a = r.Map("abc");
-  s.abc.food_sources = Count(a, "food_sources");
-  s.abc.onlookers = Count(a, "onlookers");
-  s.abc.limit = Count(a, "limit");
+  s.abc.food_sources = a.Int32("food_sources");
+  s.abc.onlookers = a.Int32("onlookers");
+  s.abc.limit = a.Int32("limit");
   for (const char* key : {"mr_min", "mr_max"}) {
     const std::string v = a.Str(key);
     std::optional<double> rate;
     if (v != "paper") {
-      try {
-        std::size_t used = 0;
-        rate = std::stod(v, &used);
-        if (used != v.size()) throw std::invalid_argument(v);
-      } catch (const std::exception&) {
+      // strtod, not stod: a subnormal such as 1e-320 is a number (the core then says why
+      // it is too small), not a parse error.
+      char* end = nullptr;
+      const double d = std::strtod(v.c_str(), &end);
+      if (v.empty() || end != v.c_str() + v.size()) {
         a.Fail(key, "= '" + v +
                         "': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for mr_min, 2/D for "
                         "mr_max)");
       }
+      rate = d;
     }
     (std::string(key) == "mr_min" ? s.abc.mr_min : s.abc.mr_max) = rate;
   }
   s.abc.batch_synchronous = a.Bool("batch_synchronous");
-  s.abc.sequential_batch = Count(a, "sequential_batch");
+  s.abc.sequential_batch = a.Int32("sequential_batch");
   a.Finish();
 
   auto ps = r.Map("pso");
-  s.pso.particles = Count(ps, "particles");
+  s.pso.particles = ps.Int32("particles");
   s.pso.c1 = ps.Real("c1");
   s.pso.c2 = ps.Real("c2");
   s.pso.inertia = ps.Real("inertia");
@@ -65,7 +61,7 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   ps.Finish();
 
   auto g = r.Map("ga");
-  s.ga.population = Count(g, "population");
+  s.ga.population = g.Int32("population");
   s.ga.p_crossover = g.Real("p_crossover");
   s.ga.p_mutation = g.Real("p_mutation");
   s.ga.beta = g.Real("beta");
@@ -77,21 +73,15 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   h.Finish();
 
   auto c = r.Map("cmaes");
-  const long long pop = c.Int("population");
-  if (pop < 0 || pop > 1000000)
-    c.Fail("population", "= " + std::to_string(pop) + ": must lie in [0, 1000000] (0: 4 + 3 ln D)");
-  s.cmaes.population = static_cast<int>(pop);
+  s.cmaes.population = c.Int32("population");
   s.cmaes.sigma0 = c.Real("sigma0");
   s.cmaes.restarts = c.Bool("restarts");
-  const long long mr = c.Int("max_restarts");
-  if (mr < 0 || mr > 30)
-    c.Fail("max_restarts", "= " + std::to_string(mr) + ": must lie in [0, 30]");
-  s.cmaes.max_restarts = static_cast<int>(mr);
+  s.cmaes.max_restarts = c.Int32("max_restarts");
   c.Finish();
 
   auto hy = r.Map("hybrid");
   s.hybrid.sigma0 = hy.Real("sigma0");
-  s.hybrid.sources = Count(hy, "sources");
+  s.hybrid.sources = hy.Int32("sources");
   hy.Finish();
 
   auto in = r.Map("init");
@@ -106,9 +96,11 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
     ValidateSettings(s);
   } catch (const ValidationError& e) {
     std::string field = e.field();
-    if (field.rfind("hpsoga.pso", 0) == 0) field = field.substr(7);
-    if (field.rfind("hpsoga.ga", 0) == 0) field = field.substr(7);
-    src.Fail(src.LineOf(field), e.what());
+    // hpsoga.pso and hpsoga.ga are copies of pso and ga: report them where they were written.
+    if (field.rfind("hpsoga.pso", 0) == 0 || field.rfind("hpsoga.ga", 0) == 0)
+      field = field.substr(7);
+    src.Fail(e.value().empty() ? ValidationError(field, e.rule())
+                               : ValidationError(field, e.value(), e.rule()));
   }
   bool known = false;
   for (const auto& n : OptimizerNames()) known = known || n == p.default_optimizer;
@@ -121,7 +113,7 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
 }  // namespace
 
 OptimizerPreset LoadOptimizerPresetString(const std::string& yaml, const std::string& source_name) {
-  detail::SourceMap src{source_name, {}};
+  detail::SourceMap src{source_name, {}, {}};
   return Parse(detail::ParseYaml(yaml, src), src);
 }
 

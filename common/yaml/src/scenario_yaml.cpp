@@ -9,15 +9,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-int CheckedInt(detail::YamlReader& r, const std::string& key, long long lo, long long hi) {
-  const long long v = r.Int(key);
-  if (v < lo || v > hi) {
-    r.Fail(key, "= " + std::to_string(v) + ": must lie in [" + std::to_string(lo) + ", " +
-                    std::to_string(hi) + "]");
-  }
-  return static_cast<int>(v);
-}
-
 Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   detail::YamlReader r(root, "", &src);
   Scenario s;
@@ -45,13 +36,13 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   s.d_comm_m = c.Real("d_comm_m");
   c.Finish();
 
-  const int centre_id = CheckedInt(r, "centre_uav", 1, 1000000);
+  const int centre_id = r.Int32("centre_uav");
   auto uavs = r.SeqOfMaps("uavs");
   s.centre_index = -1;
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     auto& u = uavs[i];
     UavSpec spec;
-    spec.id = CheckedInt(u, "id", 1, 1000000);
+    spec.id = u.Int32("id");
     auto p = u.Reals("position_m", 3);
     spec.initial.x = p[0];
     spec.initial.y = p[1];
@@ -82,11 +73,11 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   target.Finish();
 
   auto k = r.Map("cptd");
-  s.cptd.segments = CheckedInt(k, "segments", 1, 10000);
+  s.cptd.segments = k.Int32("segments");
   auto dt = k.Reals("dt_p_s", 2);
   s.cptd.dt_min_s = dt[0];
   s.cptd.dt_max_s = dt[1];
-  s.cptd.substeps = CheckedInt(k, "substeps", 1, 100000);
+  s.cptd.substeps = k.Int32("substeps");
   k.Finish();
 
   auto o = r.Map("objective");
@@ -114,7 +105,7 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   try {
     s.Validate();
   } catch (const ValidationError& e) {
-    src.Fail(src.LineOf(e.field()), e.what());
+    src.Fail(e);
   }
   return s;
 }
@@ -130,7 +121,7 @@ std::string ReadFile(const std::string& path) {
 }  // namespace
 
 Scenario LoadScenarioString(const std::string& yaml, const std::string& source_name) {
-  detail::SourceMap src{source_name, {}};
+  detail::SourceMap src{source_name, {}, {}};
   return Parse(detail::ParseYaml(yaml, src), src);
 }
 

@@ -31,6 +31,12 @@ void SourceMap::Fail(int line, const std::string& message) const {
   throw ConfigError(file + (line > 0 ? ":" + std::to_string(line) : "") + ": " + message);
 }
 
+void SourceMap::Fail(const ValidationError& e) const {
+  auto it = texts.find(e.field());
+  if (it == texts.end() || e.value().empty()) Fail(LineOf(e.field()), e.what());
+  Fail(LineOf(e.field()), e.field() + " = " + it->second + ": " + e.rule());
+}
+
 YAML::Node ParseYaml(const std::string& text, const SourceMap& source) {
   try {
     YAML::Node root = YAML::Load(text);
@@ -73,6 +79,7 @@ double YamlReader::ToReal(const YAML::Node& n, const std::string& field) const {
   }
   if (!std::isfinite(v))
     source_->Fail(n.Mark().line + 1, field + " = " + Show(n) + ": must be finite");
+  source_->texts[field] = n.Scalar();
   return v;
 }
 
@@ -84,7 +91,16 @@ long long YamlReader::Int(const std::string& key) {
   if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v)) {
     source_->Fail(n.Mark().line + 1, Field(key) + " = " + Show(n) + ": must be an integer");
   }
+  source_->texts[Field(key)] = n.Scalar();
   return v;
+}
+
+int YamlReader::Int32(const std::string& key) {
+  const long long v = Int(key);
+  if (v < -2147483647LL - 1 || v > 2147483647LL) {
+    Fail(key, "= " + std::to_string(v) + ": must be an integer in [-2147483648, 2147483647]");
+  }
+  return static_cast<int>(v);
 }
 
 bool YamlReader::Bool(const std::string& key) {
@@ -151,8 +167,14 @@ std::vector<YamlReader> YamlReader::SeqOfMaps(const std::string& key) {
 }
 
 void YamlReader::Finish() const {
+  std::map<std::string, int> seen;  // key -> line
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.Scalar();
+    const int line = it->first.Mark().line + 1;
+    if (auto [at, fresh] = seen.emplace(key, line); !fresh) {
+      source_->Fail(line, Field(key) + " is given twice (first on line " +
+                              std::to_string(at->second) + "): each key at most once");
+    }
     if (std::find(used_.begin(), used_.end(), key) == used_.end()) {
       source_->Fail(it->first.Mark().line + 1, Field(key) + " is not a known key" +
                                                    (path_.empty() ? "" : " of " + path_) +

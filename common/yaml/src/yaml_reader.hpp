@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "apiary/check.hpp"
 #include "apiary/config.hpp"
 
 namespace apiary::detail {
@@ -19,8 +20,11 @@ namespace apiary::detail {
 struct SourceMap {
   std::string file;
   std::map<std::string, int> lines;
+  std::map<std::string, std::string> texts;  // field -> the value as written in the file
   int LineOf(const std::string& field) const;
   [[noreturn]] void Fail(int line, const std::string& message) const;
+  // A rule broken in the core, at the field's line, with the value as the user wrote it.
+  [[noreturn]] void Fail(const ValidationError& e) const;
 };
 
 class YamlReader {
@@ -30,6 +34,8 @@ class YamlReader {
   bool Has(const std::string& key) const;
   double Real(const std::string& key);
   long long Int(const std::string& key);
+  // An integer that fits an int (the core checks its range).
+  int Int32(const std::string& key);
   bool Bool(const std::string& key);
   std::string Str(const std::string& key);
   std::optional<std::string> OptionalStr(const std::string& key);

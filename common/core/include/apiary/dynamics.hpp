@@ -83,13 +83,13 @@ State<T> Derivative(const T& v, const T& gamma, const T& chi, const SegmentInput
 template <class M, class T>
 State<T> Rk4Step(const State<T>& s, const SegmentInput<T>& u, const Constants<T>& k, const T& h) {
   const T hh = M::Set(0.5) * h;
-  const State<T> k1 = Derivative<M>(s.v, s.gamma, s.chi, u, k);
+  const State<T> k1 = Derivative<M, T>(s.v, s.gamma, s.chi, u, k);
   const State<T> k2 =
-      Derivative<M>(s.v + hh * k1.v, s.gamma + hh * k1.gamma, s.chi + hh * k1.chi, u, k);
+      Derivative<M, T>(s.v + hh * k1.v, s.gamma + hh * k1.gamma, s.chi + hh * k1.chi, u, k);
   const State<T> k3 =
-      Derivative<M>(s.v + hh * k2.v, s.gamma + hh * k2.gamma, s.chi + hh * k2.chi, u, k);
+      Derivative<M, T>(s.v + hh * k2.v, s.gamma + hh * k2.gamma, s.chi + hh * k2.chi, u, k);
   const State<T> k4 =
-      Derivative<M>(s.v + h * k3.v, s.gamma + h * k3.gamma, s.chi + h * k3.chi, u, k);
+      Derivative<M, T>(s.v + h * k3.v, s.gamma + h * k3.gamma, s.chi + h * k3.chi, u, k);
   const T w = h / M::Set(6.0);
   const T two = M::Set(2.0);
   State<T> n;

@@ -10,24 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "apiary/check.hpp"
 #include "apiary/model.hpp"
 
 namespace apiary {
-
-// A rule broken by a configuration value. `field` is the dotted path of the value
-// ("uavs[2].speed_mps"), so a loader can point at its line in the file.
-class ValidationError : public std::invalid_argument {
- public:
-  ValidationError(std::string field, const std::string& message)
-      : std::invalid_argument(field + ": " + message), field_(std::move(field)) {}
-  const std::string& field() const { return field_; }
-
- private:
-  std::string field_;
-};
-
-// A value as error messages show it (10 significant digits).
-std::string FormatNumber(double v);
 
 struct UavSpec {
   int id = 0;                               // user-facing id (>= 1), unique
@@ -37,10 +23,10 @@ struct UavSpec {
 
 // Control parameterisation and time discretisation (Eqs. 18-21).
 struct CptdSettings {
-  int segments = 5;       // n_p: piecewise-constant segments per UAV
+  int segments = 5;       // n_p: piecewise-constant segments per UAV, in [1, 10000]
   double dt_min_s = 1.0;  // bounds of the segment length dt_p
   double dt_max_s = 100.0;
-  int substeps = 20;  // fixed RK4 steps per segment
+  int substeps = 20;  // fixed RK4 steps per segment, in [1, 100000]
 };
 
 // Where the model stops being trusted: it divides by v and cos(gamma).

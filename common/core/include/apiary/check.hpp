@@ -1,0 +1,54 @@
+// Validation with one message format: "field = value: rule".
+//
+// Every rule on a value lives in the core (Scenario::Validate, ValidateSettings); loaders add
+// only where the value came from ("file:line: "), and may show the value as the user wrote
+// it. Each check derives its rule text from its own arguments (as Ceres' OPTION_GE does), so
+// the words cannot drift from the test: check::Ge("x", v, 2) fails with "x = 1: must be >= 2".
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace apiary {
+
+// The shortest text that reads back as the same double ("0.1", "1e-320", "200000").
+std::string FormatNumber(double v);
+
+// A rule broken by a value. `field` is the dotted path of the value ("uavs[2].speed_mps"),
+// so that a loader can point at its line in the file.
+class ValidationError : public std::invalid_argument {
+ public:
+  // "field = value: rule"
+  ValidationError(std::string field, std::string value, std::string rule);
+  // "field: rule", for a rule on a whole (a list's length, a missing part)
+  ValidationError(std::string field, std::string rule);
+  const std::string& field() const { return field_; }
+  const std::string& value() const { return value_; }  // empty for the second form
+  const std::string& rule() const { return rule_; }
+
+ private:
+  std::string field_, value_, rule_;
+};
+
+namespace check {
+
+// Real values: each check first requires a finite value ("must be finite"). A bound may be
+// named after the field it comes from: Gt("v", v, 1, "v_min") -> "must be > v_min = 1".
+void Finite(const std::string& field, double v);
+void Gt(const std::string& field, double v, double lo, const std::string& lo_name = "");
+void Ge(const std::string& field, double v, double lo, const std::string& lo_name = "");
+void Lt(const std::string& field, double v, double hi, const std::string& hi_name = "");
+void Le(const std::string& field, double v, double hi, const std::string& hi_name = "");
+void InClosed(const std::string& field, double v, double lo, double hi);     // [lo, hi]
+void InLeftOpen(const std::string& field, double v, double lo, double hi);   // (lo, hi]
+void InRightOpen(const std::string& field, double v, double lo, double hi);  // [lo, hi)
+
+// Integer values.
+void IntIn(const std::string& field, long long v, long long lo, long long hi);  // [lo, hi]
+void IntGe(const std::string& field, long long v, long long lo);
+
+// A rule in its own words, for what the checks above cannot say.
+void That(bool ok, const std::string& field, const std::string& value, const std::string& rule);
+
+}  // namespace check
+}  // namespace apiary

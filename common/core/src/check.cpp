@@ -1,0 +1,94 @@
+#include "apiary/check.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace apiary {
+
+std::string FormatNumber(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  // Shortest round-trip digits; fixed notation for everyday magnitudes ("300000", not
+  // "3e+05"), scientific beyond them ("1e-320").
+  char buf[400];
+  const double a = std::abs(v);
+  const bool fixed = a == 0 || (a >= 1e-4 && a < 1e15);
+  const auto r = fixed ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed)
+                       : std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+ValidationError::ValidationError(std::string field, std::string value, std::string rule)
+    : std::invalid_argument(field + " = " + value + ": " + rule),
+      field_(std::move(field)),
+      value_(std::move(value)),
+      rule_(std::move(rule)) {}
+
+ValidationError::ValidationError(std::string field, std::string rule)
+    : std::invalid_argument(field + ": " + rule),
+      field_(std::move(field)),
+      rule_(std::move(rule)) {}
+
+namespace check {
+namespace {
+
+std::string Bound(double b, const std::string& name) {
+  return name.empty() ? FormatNumber(b) : name + " = " + FormatNumber(b);
+}
+void Fail(const std::string& field, double v, const std::string& rule) {
+  throw ValidationError(field, FormatNumber(v), rule);
+}
+
+}  // namespace
+
+void Finite(const std::string& field, double v) {
+  if (!std::isfinite(v)) Fail(field, v, "must be finite");
+}
+void Gt(const std::string& field, double v, double lo, const std::string& lo_name) {
+  Finite(field, v);
+  if (!(v > lo)) Fail(field, v, "must be > " + Bound(lo, lo_name));
+}
+void Ge(const std::string& field, double v, double lo, const std::string& lo_name) {
+  Finite(field, v);
+  if (!(v >= lo)) Fail(field, v, "must be >= " + Bound(lo, lo_name));
+}
+void Lt(const std::string& field, double v, double hi, const std::string& hi_name) {
+  Finite(field, v);
+  if (!(v < hi)) Fail(field, v, "must be < " + Bound(hi, hi_name));
+}
+void Le(const std::string& field, double v, double hi, const std::string& hi_name) {
+  Finite(field, v);
+  if (!(v <= hi)) Fail(field, v, "must be <= " + Bound(hi, hi_name));
+}
+void InClosed(const std::string& field, double v, double lo, double hi) {
+  Finite(field, v);
+  if (!(v >= lo && v <= hi))
+    Fail(field, v, "must lie in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
+}
+void InLeftOpen(const std::string& field, double v, double lo, double hi) {
+  Finite(field, v);
+  if (!(v > lo && v <= hi))
+    Fail(field, v, "must lie in (" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
+}
+void InRightOpen(const std::string& field, double v, double lo, double hi) {
+  Finite(field, v);
+  if (!(v >= lo && v < hi))
+    Fail(field, v, "must lie in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + ")");
+}
+
+void IntIn(const std::string& field, long long v, long long lo, long long hi) {
+  if (v < lo || v > hi) {
+    throw ValidationError(field, std::to_string(v),
+                          "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+}
+void IntGe(const std::string& field, long long v, long long lo) {
+  if (v < lo) throw ValidationError(field, std::to_string(v), "must be >= " + std::to_string(lo));
+}
+
+void That(bool ok, const std::string& field, const std::string& value, const std::string& rule) {
+  if (!ok) throw ValidationError(field, value, rule);
+}
+
+}  // namespace check
+}  // namespace apiary
