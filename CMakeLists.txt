@@ -2,8 +2,8 @@ cmake_minimum_required(VERSION 3.22)
 project(apiary VERSION 0.1.0 LANGUAGES CXX)
 
 # Apiary: UAV formation reconfiguration planning (Yang et al., Drones 2023).
-# Layers: common/ (numerical core, Eigen + std only) -> common/config (YAML)
-#         -> planner/ (the offline `apiary` tool).
+# Layers (docs/architecture.md): common/core (numerical core, Eigen + std only)
+#   <- common/yaml, common/dds, common/process <- planner/ (one folder per binary), agent/.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -17,6 +17,15 @@ target_link_libraries(dds_unit_tests PRIVATE apiary_dds apiary_yaml apiary_fligh
 target_compile_definitions(dds_unit_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# The service roles, driven without a network.
+add_executable(role_tests test_roles.cpp)
+target_link_libraries(role_tests PRIVATE apiary_worker_role apiary_planner_role apiary_demo_role
+                      apiary_station_role apiary_yaml GTest::gtest_main apiary_warnings)
+target_compile_definitions(role_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(role_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+add_test(NAME docs_paths COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_paths.sh ${PROJECT_SOURCE_DIR})
+
 add_test(NAME cli_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_roundtrip.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_roundtrip PROPERTIES TIMEOUT 120)

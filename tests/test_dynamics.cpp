@@ -1,7 +1,9 @@
 // The point-mass model and its RK4 integration against closed forms.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <cmath>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "apiary/formation_problem.hpp"
 #include "apiary/model.hpp"
@@ -9,6 +11,42 @@
 
 namespace apiary {
 namespace {
+
+// The one model instantiated with an automatic-differentiation scalar: the same value as
+// with double, and a derivative that matches central differences.
+TEST(Dynamics, TheTemplatedStepGivesExactDerivativesWithAutoDiff) {
+  using Ad = Eigen::AutoDiffScalar<Eigen::Vector3d>;  // d/d(F, n, phi)
+  const Airframe a;
+  const UavState s0{0, 0, 0, 180, 0.1, 0.3};
+  const Control u{4000, 1.3, 0.4};
+  const double h = 0.5;
+  auto step_of = [&](const Control& c) {
+    UavState s = s0;
+    for (int k = 0; k < 10; ++k) s = Rk4Step(s, c, a, h);
+    return s;
+  };
+  const dynamics::Constants<double> kd = a.constants();
+  const dynamics::Constants<Ad> k{Ad(kd.g), Ad(kd.drag_over_w), Ad(kd.inv_weight)};
+  const auto in = dynamics::MakeSegmentInput<dynamics::StdMath<Ad>>(
+      Ad(u.thrust_n, 3, 0), Ad(u.load_factor, 3, 1), Ad(u.roll_rad, 3, 2), k);
+  dynamics::State<Ad> s{Ad(s0.x), Ad(s0.y), Ad(s0.z), Ad(s0.v), Ad(s0.gamma), Ad(s0.chi)};
+  for (auto* c : {&s.x, &s.y, &s.z, &s.v, &s.gamma, &s.chi})
+    c->derivatives() = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 10; ++i) s = dynamics::Rk4Step<dynamics::StdMath<Ad>>(s, in, k, Ad(h));
+  const UavState ref = step_of(u);
+  EXPECT_DOUBLE_EQ(s.x.value(), ref.x);
+  EXPECT_DOUBLE_EQ(s.chi.value(), ref.chi);
+  const double steps[3] = {1.0, 1e-5, 1e-6};
+  for (int j = 0; j < 3; ++j) {
+    Control up = u, dn = u;
+    double* pu = j == 0 ? &up.thrust_n : j == 1 ? &up.load_factor : &up.roll_rad;
+    double* pd = j == 0 ? &dn.thrust_n : j == 1 ? &dn.load_factor : &dn.roll_rad;
+    *pu += steps[j];
+    *pd -= steps[j];
+    const double fd = (step_of(up).x - step_of(dn).x) / (2 * steps[j]);
+    EXPECT_NEAR(s.x.derivatives()[j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << j;
+  }
+}
 
 TEST(Dynamics, SteadyLevelFlightKeepsSpeedAltitudeAndHeading) {
   const Scenario s = testing::TwoUavScenario();

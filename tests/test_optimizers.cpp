@@ -121,8 +121,9 @@ TEST_P(EachOptimizer, TellRejectsAWronglySizedBatch) {
   EXPECT_THROW(opt->Tell(std::vector<Objective>(3)), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, EachOptimizer,
-                         ::testing::Values("mabc", "abc", "pso", "ga", "hpsoga", "cmaes", "hybrid"),
+// Walks the registry: an optimiser registered in optimizer_registry.cpp is tested here
+// with no change to this file.
+INSTANTIATE_TEST_SUITE_P(All, EachOptimizer, ::testing::ValuesIn(OptimizerNames()),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(Abc, ModificationRateRunsFromMrMinForTheBestToMrMaxForTheWorst) {
@@ -312,6 +313,16 @@ TEST(Optimizers, UnknownNameAndBadSettingsAreClearErrors) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "abc.food_sources = 1: must lie in [2, 100000]");
   }
+}
+
+TEST(OptimizerRegistry, NamesAreUniqueAndEveryEntryIsComplete) {
+  std::set<std::string> seen;
+  for (const OptimizerEntry& e : OptimizerRegistry()) {
+    EXPECT_TRUE(seen.insert(e.name).second) << e.name;
+    EXPECT_FALSE(e.summary.empty()) << e.name;
+    EXPECT_NE(e.make, nullptr) << e.name;
+  }
+  EXPECT_EQ(seen.size(), OptimizerNames().size());
 }
 
 TEST(Optimizers, PaperDefaultsAreTheTableValues) {

@@ -10,6 +10,7 @@ add_library(apiary_core
   src/benchmark_functions.cpp
   src/evaluator.cpp
   src/optimizer.cpp
+  src/optimizer_registry.cpp
   src/abc.cpp
   src/pso.cpp
   src/ga.cpp

@@ -4,7 +4,8 @@
 // operations in the same order per candidate), W candidates per vector register, with
 // SLEEF's vectorised sincos. Results agree with the scalar reference to rounding
 // (tests/test_batch_kernel.cpp). Each ISA variant lives in its own translation unit,
-// compiled for that ISA only; SelectKernel picks one the running CPU supports.
+// compiled for that ISA only; FastestKernel() (formation_problem.hpp) picks one the running CPU
+// supports. The rollout itself is common/core/src/rollout.hpp.
 #pragma once
 
 #include <string>

@@ -47,12 +47,6 @@ void Optimizer::CheckTell(const std::vector<Objective>& results,
   }
 }
 
-const std::vector<std::string>& OptimizerNames() {
-  static const std::vector<std::string> names = {"mabc",   "abc",   "pso",    "ga",
-                                                 "hpsoga", "cmaes", "hybrid", "best"};
-  return names;
-}
-
 namespace {
 void ValidatePso(const PsoSettings& p, const std::string& pre) {
   using namespace check;
@@ -115,28 +109,8 @@ OptimizerSettings BestSettings(const OptimizerSettings& s) {
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const OptimizerSettings& s,
                                          const Problem& problem, std::uint64_t seed) {
   ValidateSettings(s);
-  if (name == "mabc" || name == "abc") {
-    AbcSettings a = s.abc;
-    a.modified = (name == "mabc");
-    auto abc = std::make_unique<detail::Abc>(problem, a, seed);
-    abc->set_init(s.init);
-    return abc;
-  }
-  std::unique_ptr<Optimizer> opt;
-  if (name == "pso") opt = std::make_unique<detail::Pso>(problem, s.pso, seed);
-  if (name == "ga") opt = std::make_unique<detail::Ga>(problem, s.ga, seed);
-  if (name == "hpsoga") opt = std::make_unique<detail::Hpsoga>(problem, s.hpsoga, seed);
-  if (name == "cmaes") opt = std::make_unique<detail::Cmaes>(problem, s.cmaes, seed);
-  if (name == "hybrid") opt = std::make_unique<detail::Hybrid>(problem, s, seed);
-  if (name == "best") {
-    const OptimizerSettings b = BestSettings(s);
-    opt = std::make_unique<detail::Cmaes>(problem, b.cmaes, seed);
-    opt->set_init(b.init);
-    return opt;
-  }
-  if (opt) {
-    opt->set_init(s.init);
-    return opt;
+  for (const OptimizerEntry& e : OptimizerRegistry()) {
+    if (e.name == name) return e.make(s, problem, seed);
   }
   std::string all;
   for (const auto& n : OptimizerNames()) all += (all.empty() ? "" : ", ") + n;

@@ -87,7 +87,7 @@ void Rollout(const Scenario& sc, const double* candidates, int count, Objective*
   const Vec DS = V::Set(ds), DC = V::Set(dc), DS2 = V::Set(ds * ds), DC2 = V::Set(dc * dc);
   const Vec ZERO = V::Set(0.0), ONE = V::Set(1.0), HALF = V::Set(0.5);
 
-  std::vector<S> s(N);
+  std::vector<S> s(N), next(N), ka(N), kb(N), kc(N);
   std::vector<dynamics::SegmentInput<Vec>> seg(N);
   std::vector<UavState> lane0(Recorder::kActive ? N : 0);
   alignas(64) double lane[W];
@@ -153,22 +153,23 @@ void Rollout(const Scenario& sc, const double* candidates, int count, Objective*
       for (int k = 0; k < substeps; ++k) {
         auto ok = alive;
         Vec fexit = ONE;  // fraction of this step before a limit was crossed (lanes that fail)
+        dynamics::Rk4StepMany<V>(s.data(), seg.data(), N, K, h, next.data(), ka.data(), kb.data(),
+                                 kc.data());
         for (int i = 0; i < N; ++i) {
-          const S next = dynamics::Rk4Step<V>(s[i], seg[i], K, h);
-          const auto uav_ok = dynamics::InsideModel(next.v, next.gamma, VMIN, GMAX);
+          const S& nx = next[i];
+          const auto uav_ok = dynamics::InsideModel(nx.v, nx.gamma, VMIN, GMAX);
           const auto fails = V::AndNot(alive, uav_ok);
           if (V::Any(fails)) {
-            const Vec f =
-                dynamics::ExitFraction<V>(s[i].v, s[i].gamma, next.v, next.gamma, VMIN, GMAX);
+            const Vec f = dynamics::ExitFraction<V>(s[i].v, s[i].gamma, nx.v, nx.gamma, VMIN, GMAX);
             fexit = fails ? (f < fexit ? f : fexit) : fexit;
           }
           // Frozen lanes keep their state: the rollout of a lane stops where it left.
-          s[i].x = alive ? next.x : s[i].x;
-          s[i].y = alive ? next.y : s[i].y;
-          s[i].z = alive ? next.z : s[i].z;
-          s[i].v = alive ? next.v : s[i].v;
-          s[i].gamma = alive ? next.gamma : s[i].gamma;
-          s[i].chi = alive ? next.chi : s[i].chi;
+          s[i].x = alive ? nx.x : s[i].x;
+          s[i].y = alive ? nx.y : s[i].y;
+          s[i].z = alive ? nx.z : s[i].z;
+          s[i].v = alive ? nx.v : s[i].v;
+          s[i].gamma = alive ? nx.gamma : s[i].gamma;
+          s[i].chi = alive ? nx.chi : s[i].chi;
           ok = ok & uav_ok;
         }
         exit_fraction = V::AndNot(alive, ok) ? fexit : exit_fraction;

@@ -79,6 +79,35 @@ State<T> Derivative(const T& v, const T& gamma, const T& chi, const SegmentInput
   return d;
 }
 
+namespace detail {
+template <class T>
+State<T> Stage(const State<T>& s, const T& c, const State<T>& d) {
+  State<T> r = s;  // the derivative reads v, gamma and chi only
+  r.v = s.v + c * d.v;
+  r.gamma = s.gamma + c * d.gamma;
+  r.chi = s.chi + c * d.chi;
+  return r;
+}
+template <class M, class T>
+State<T> Combine(const State<T>& s, const T& w, const State<T>& k1, const State<T>& k23,
+                 const State<T>& k4) {
+  // s + h/6 (k1 + 2 (k2 + k3) + k4)
+  const T two = M::Set(2.0);
+  State<T> n;
+  n.x = s.x + w * (k1.x + two * k23.x + k4.x);
+  n.y = s.y + w * (k1.y + two * k23.y + k4.y);
+  n.z = s.z + w * (k1.z + two * k23.z + k4.z);
+  n.v = s.v + w * (k1.v + two * k23.v + k4.v);
+  n.gamma = s.gamma + w * (k1.gamma + two * k23.gamma + k4.gamma);
+  n.chi = s.chi + w * (k1.chi + two * k23.chi + k4.chi);
+  return n;
+}
+template <class M, class T>
+State<T> Sum(const State<T>& a, const State<T>& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z, a.v + b.v, a.gamma + b.gamma, a.chi + b.chi};
+}
+}  // namespace detail
+
 // One classic fourth-order Runge-Kutta step of length h (s) with the segment's control.
 template <class M, class T>
 State<T> Rk4Step(const State<T>& s, const SegmentInput<T>& u, const Constants<T>& k, const T& h) {
@@ -88,18 +117,36 @@ State<T> Rk4Step(const State<T>& s, const SegmentInput<T>& u, const Constants<T>
       Derivative<M, T>(s.v + hh * k1.v, s.gamma + hh * k1.gamma, s.chi + hh * k1.chi, u, k);
   const State<T> k3 =
       Derivative<M, T>(s.v + hh * k2.v, s.gamma + hh * k2.gamma, s.chi + hh * k2.chi, u, k);
+  const State<T> k23 = detail::Sum<M, T>(k2, k3);
   const State<T> k4 =
       Derivative<M, T>(s.v + h * k3.v, s.gamma + h * k3.gamma, s.chi + h * k3.chi, u, k);
+  return detail::Combine<M, T>(s, h / M::Set(6.0), k1, k23, k4);
+}
+
+// The same step for n independent states (one per UAV) at once, stage by stage across
+// them: the same operations per state as Rk4Step, so the same results, with more
+// instruction-level parallelism for the SIMD kernels. out may alias s. a, b, c are scratch
+// of n states each.
+template <class M, class T>
+void Rk4StepMany(const State<T>* s, const SegmentInput<T>* u, int n, const Constants<T>& k,
+                 const T& h, State<T>* out, State<T>* a, State<T>* b, State<T>* c) {
+  const T hh = M::Set(0.5) * h;
+  for (int i = 0; i < n; ++i) a[i] = Derivative<M, T>(s[i].v, s[i].gamma, s[i].chi, u[i], k);
+  for (int i = 0; i < n; ++i) {
+    const State<T> in = detail::Stage(s[i], hh, a[i]);
+    b[i] = Derivative<M, T>(in.v, in.gamma, in.chi, u[i], k);
+  }
+  for (int i = 0; i < n; ++i) {
+    const State<T> in = detail::Stage(s[i], hh, b[i]);
+    c[i] = Derivative<M, T>(in.v, in.gamma, in.chi, u[i], k);
+    b[i] = detail::Sum<M, T>(b[i], c[i]);
+  }
   const T w = h / M::Set(6.0);
-  const T two = M::Set(2.0);
-  State<T> n;
-  n.x = s.x + w * (k1.x + two * (k2.x + k3.x) + k4.x);
-  n.y = s.y + w * (k1.y + two * (k2.y + k3.y) + k4.y);
-  n.z = s.z + w * (k1.z + two * (k2.z + k3.z) + k4.z);
-  n.v = s.v + w * (k1.v + two * (k2.v + k3.v) + k4.v);
-  n.gamma = s.gamma + w * (k1.gamma + two * (k2.gamma + k3.gamma) + k4.gamma);
-  n.chi = s.chi + w * (k1.chi + two * (k2.chi + k3.chi) + k4.chi);
-  return n;
+  for (int i = 0; i < n; ++i) {
+    const State<T> in = detail::Stage(s[i], h, c[i]);
+    const State<T> k4 = Derivative<M, T>(in.v, in.gamma, in.chi, u[i], k);
+    out[i] = detail::Combine<M, T>(s[i], w, a[i], b[i], k4);
+  }
 }
 
 // The model limits: the equations divide by v and cos(gamma), so a state with v <= v_min

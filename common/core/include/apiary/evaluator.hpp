@@ -1,7 +1,7 @@
 // The batch-evaluation seam: a batch of candidates in, their objectives out, same order.
 //
 // An optimiser never knows which evaluator runs its batches: the calling thread, a
-// thread pool, or (planner/) a farm of DDS workers. Each result depends on its
+// thread pool, or a farm of DDS workers (common/dds/, FarmEvaluator). Each result depends on its
 // candidate only, so every evaluator gives identical results.
 #pragma once
 

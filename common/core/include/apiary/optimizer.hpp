@@ -148,9 +148,22 @@ struct OptimizerSettings {
   InitSettings init;  // for every optimiser (the paper's: off)
 };
 
-// Names: "mabc" (the paper's modified ABC), "abc", "pso", "ga", "hpsoga", "cmaes",
-// "hybrid" (modified ABC + CMA-ES), and "best" (Apiary's recommended preset, see
-// docs/optimizers.md).
+// ---- The registry of optimisers (optimizer_registry.cpp). ----
+
+// One registered optimiser: its name (for --optimizer, presets and requests), one line on
+// what it is, and its factory. The factory validates nothing: MakeOptimizer does that first.
+struct OptimizerEntry {
+  std::string name;
+  std::string summary;
+  std::unique_ptr<Optimizer> (*make)(const OptimizerSettings& s, const Problem& problem,
+                                     std::uint64_t seed);
+};
+
+// Every optimiser, in registration order: "mabc" (the paper's modified ABC), "abc", "pso",
+// "ga", "hpsoga", "cmaes", "hybrid" (modified ABC + CMA-ES), "best" (Apiary's recommended
+// preset, see docs/optimizers.md).
+const std::vector<OptimizerEntry>& OptimizerRegistry();
+// The registry's names, in its order.
 const std::vector<std::string>& OptimizerNames();
 // Throws std::invalid_argument for an unknown name or invalid settings.
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const OptimizerSettings& s,

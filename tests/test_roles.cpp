@@ -1,0 +1,120 @@
+// The service roles without a network: what the worker answers, how the planner reads a
+// formation request, the demo's verdict and the station's lines.
+#include <gtest/gtest.h>
+
+#include "apiary/config.hpp"
+#include "apiary/dds/convert.hpp"
+#include "demo.hpp"
+#include "planner.hpp"
+#include "station.hpp"
+#include "worker.hpp"
+
+namespace apiary::service {
+namespace {
+
+using namespace apiary::dds;
+
+Scenario V5() {
+  return LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/paper_v5.yaml");
+}
+
+msg::EvalBatch_ BatchOf(const FormationProblem& p, std::uint32_t job, int count) {
+  msg::EvalBatch_ b;
+  b.job_id(job);
+  b.batch_id(4);
+  b.first_index(10);
+  b.count(static_cast<std::uint32_t>(count));
+  b.dimension(static_cast<std::uint32_t>(p.dimension()));
+  std::vector<double> c;
+  for (int k = 0; k < count; ++k) {
+    for (int j = 0; j < p.dimension(); ++j) {
+      c.push_back(p.lower()[j] + (p.upper()[j] - p.lower()[j]) * (0.3 + 0.1 * k));
+    }
+  }
+  b.candidates(c);
+  return b;
+}
+
+TEST(WorkerRole, EvaluatesABatchExactlyAsTheCoreDoes) {
+  Worker w({"w1", 0, "loopback", "", 1});
+  const Scenario s = V5();
+  ASSERT_TRUE(w.OnProblem(ProblemToMsg(s, 77, Kernel::kScalar)));
+  EXPECT_EQ(w.job_id(), 77u);
+  const FormationProblem p(s, Kernel::kScalar);
+  const auto r = w.OnBatch(BatchOf(p, 77, 3));
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->worker(), "w1");
+  EXPECT_EQ(r->batch_id(), 4u);
+  EXPECT_EQ(r->first_index(), 10u);
+  EXPECT_EQ(CheckResult(*r), "");
+  const msg::EvalBatch_ b = BatchOf(p, 77, 3);
+  for (int k = 0; k < 3; ++k) {
+    const Objective want = p.Evaluate(b.candidates().data() + k * p.dimension());
+    EXPECT_EQ(ResultAt(*r, k).J, want.J);
+  }
+  EXPECT_EQ(w.evaluated(), 3u);
+}
+
+TEST(WorkerRole, RejectsAndCountsBadSamples) {
+  Worker w({"w1", 0, "loopback", "", 1});
+  const Scenario s = V5();
+  const FormationProblem p(s, Kernel::kScalar);
+  EXPECT_FALSE(w.OnBatch(BatchOf(p, 77, 1)).has_value());  // no problem held yet
+  msg::EvalProblem_ bad = ProblemToMsg(s, 78, Kernel::kScalar);
+  bad.d_safe_m(-1);
+  EXPECT_FALSE(w.OnProblem(bad));
+  ASSERT_TRUE(w.OnProblem(ProblemToMsg(s, 79, Kernel::kScalar)));
+  EXPECT_FALSE(w.OnBatch(BatchOf(p, 78, 1)).has_value());  // another job's batch
+  EXPECT_EQ(w.rejected(), 3u);
+  EXPECT_EQ(w.Announcement(0).rejected_samples(), 3u);
+  EXPECT_THROW(Worker({"bad name", 0, "loopback", "", 1}), std::invalid_argument);
+}
+
+TEST(PlannerRole, AppliesAValidRequestAndNamesTheRuleOfABadOne) {
+  const Scenario base = V5();
+  msg::FormationRequest_ r;
+  Scenario s = base;
+  r.d_safe_m(4000);
+  EXPECT_EQ(ApplyFormationRequest(r, s), "");
+  EXPECT_EQ(s.d_safe_m, 4000);
+  s = base;
+  r.target_offsets_m({1, 2, 3});
+  EXPECT_EQ(ApplyFormationRequest(r, s),
+            "target_offsets_m has 3 values: must have 3 per UAV (15) or none");
+  s = base;
+  r.target_offsets_m({});
+  r.d_comm_m(3000);
+  EXPECT_EQ(ApplyFormationRequest(r, s),
+            "constraints.d_comm_m = 3000: must be > constraints.d_safe_m = 4000");
+  s = base;
+  r.d_comm_m(0);
+  r.optimizer("de");
+  EXPECT_EQ(ApplyFormationRequest(r, s), "optimizer = 'de': not a known optimizer");
+}
+
+TEST(DemoRole, SucceedsOnlyWhenEveryAgentArrivedWithoutBreach) {
+  DemoOutcome o;
+  o.num_uavs = 2;
+  EXPECT_FALSE(o.ok());  // no plan
+  o.done = msg::PlannerStatus_{};
+  o.arrived[1] = msg::AgentReport_{};
+  EXPECT_FALSE(o.ok());  // one agent missing
+  o.arrived[2] = msg::AgentReport_{};
+  EXPECT_TRUE(o.ok());
+  o.breaches.push_back(msg::AgentReport_{});
+  EXPECT_FALSE(o.ok());
+}
+
+TEST(StationRole, LinesNameThePhaseAndTheMessage) {
+  msg::PlannerStatus_ s;
+  s.job_id(3);
+  s.phase(kDone);
+  s.message("plan 3 published");
+  const std::string line = FormatStatus(s);
+  EXPECT_NE(line.find("status job 3 done:"), std::string::npos) << line;
+  EXPECT_NE(line.find(": plan 3 published"), std::string::npos) << line;
+  EXPECT_STREQ(PhaseName(kOptimising), "optimising");
+}
+
+}  // namespace
+}  // namespace apiary::service
