@@ -1,5 +1,7 @@
 #include "agent.hpp"
 
+#include "apiary/certificate.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -116,7 +118,7 @@ class Agent::Impl {
         controls.push_back({p.thrust_n()[k], p.load_factor()[k], p.roll_rad()[k]});
       }
       f = std::make_unique<agent::Flight>(held_, p.dt_p_s(), controls, s_.airframe,
-                                          s_.objective.limits, s_.cptd.substeps * o_.refine);
+                                          s_.objective.limits, ReferenceSteps(s_, p.dt_p_s()));
       if (f->left_model_at()) {
         why = "plan " + std::to_string(p.plan_id()) +
               " leaves the model (speed or flight-path limit) at t = " +
@@ -265,10 +267,6 @@ void RegisterAgentOptions(CLI::App& app, AgentOptions& o) {
       ->capture_default_str();
   app.add_option("--hold-rate-hz", o.hold_rate_hz, "State samples per wall second while holding")
       ->check(CLI::Range(0.1, 1000.0))
-      ->capture_default_str();
-  app.add_option("--refine", o.refine,
-                 "Agent RK4 steps per planner step (its own, finer integrator)")
-      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   app.add_flag("--exit-after-arrival", o.exit_after_arrival, "Exit once the arrival is reported");
   app.add_option("--max-wall-s", o.max_wall_s,

@@ -25,7 +25,6 @@ struct AgentOptions {
   std::string network = "loopback", qos;
   double rate_hz = 2.0;       // state samples per simulated second while flying
   double hold_rate_hz = 5.0;  // state samples per wall second while holding
-  int refine = 8;             // agent RK4 steps per planner step
   bool exit_after_arrival = false;
   double max_wall_s = 0;  // 0: run until stopped
 };

@@ -7,7 +7,7 @@
 #   apiary-demo/        the demo launcher: a whole swarm on loopback (role: Demo)
 #   apiary-station/     a minimal ground station (role: Station)
 #   apiary-farm-bench/  the farm throughput benchmark
-add_library(apiary_app app/src/result_json.cpp app/src/progress.cpp app/src/run_options.cpp app/src/bench_support.cpp
+add_library(apiary_app app/src/result_json.cpp app/src/finish_plan.cpp app/src/progress.cpp app/src/run_options.cpp app/src/bench_support.cpp
             app/src/runs.cpp)
 target_include_directories(apiary_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
 target_link_libraries(apiary_app PUBLIC apiary_core apiary_yaml nlohmann_json::nlohmann_json CLI11::CLI11

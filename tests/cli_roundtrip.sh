@@ -15,8 +15,10 @@ grep -q "feasible:" "$tmp/plan.txt" || fail "plan printed no summary"
 /usr/bin/python3 - "$tmp/plan.json" "$tmp/eval.json" <<'PY'
 import json, sys
 plan = json.load(open(sys.argv[1])); ev = json.load(open(sys.argv[2]))
-assert plan["objective"] == ev, (plan["objective"], ev)
-print("evaluate reproduced J =", ev["J"])
+# The plan's objective is its certificate's; evaluate certifies the same vector again.
+assert plan["objective"] == ev["certificate"]["objective"], (plan["objective"], ev)
+assert plan["certificate"] == ev["certificate"], (plan["certificate"], ev["certificate"])
+print("evaluate reproduced the certified J =", ev["certificate"]["objective"]["J"])
 PY
 
 # Same seed, same plan, whatever the thread count.
@@ -37,7 +39,7 @@ expect_error "--optimizer = 'sa': must be one of" \
   "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --optimizer sa
 expect_error "--cycles" "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles -3
 sed 's/segments: 5 /segments: 0 /' "$src/config/scenarios/paper_v5.yaml" > "$tmp/bad.yaml"
-expect_error "bad.yaml:57: cptd.segments = 0: must lie in [1, 10000]" \
+expect_error "bad.yaml:58: cptd.segments = 0: must lie in [1, 10000]" \
   "$apiary" plan --scenario "$tmp/bad.yaml"
 /usr/bin/python3 -c "import json; json.dump({'decision_vector': [1.0]*10}, open('$tmp/short.json','w'))"
 expect_error "decision_vector has 10 values" \

@@ -82,7 +82,7 @@ TEST(ScenarioRules, WrongTypeIsAnError) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "d_safe_m: 5000", "d_safe_m: five")),
             "v5.yaml:16: constraints.d_safe_m = 'five': must be a number");
   EXPECT_EQ(ScenarioError(Edit(V5(), "segments: 5 ", "segments: 2.5 ")),
-            "v5.yaml:57: cptd.segments = '2.5': must be an integer");
+            "v5.yaml:58: cptd.segments = '2.5': must be an integer");
   EXPECT_EQ(ScenarioError(Edit(V5(), "roll_deg: [-90, 90]", "roll_deg: 90")),
             "v5.yaml:14: control_bounds.roll_deg = '90': must be a list of 2 numbers");
   EXPECT_EQ(ScenarioError(Edit(V5(), "airframe:   ", "airframe: 3\nx:")),
@@ -91,14 +91,14 @@ TEST(ScenarioRules, WrongTypeIsAnError) {
 
 TEST(ScenarioRules, ZeroSegmentsIsOutOfRange) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "segments: 5 ", "segments: 0 ")),
-            "v5.yaml:57: cptd.segments = 0: must lie in [1, 10000]");
+            "v5.yaml:58: cptd.segments = 0: must lie in [1, 10000]");
 }
 
 TEST(ScenarioRules, ValueOutOfRangeNamesTheRule) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "weight_n: 5000", "weight_n: -5")),
             "v5.yaml:10: airframe.weight_n = -5: must be > 0");
   EXPECT_EQ(ScenarioError(Edit(V5(), "dt_p_s: [1, 100]", "dt_p_s: [100, 1]")),
-            "v5.yaml:58: cptd.dt_p_s[1] = 1: must be > cptd.dt_p_s[0] = 100");
+            "v5.yaml:59: cptd.dt_p_s[1] = 1: must be > cptd.dt_p_s[0] = 100");
   EXPECT_EQ(ScenarioError(Edit(V5(), "thrust_n: [1, 200000]", "thrust_n: [300000, 200000]")),
             "v5.yaml:12: control_bounds.thrust_n[1] = 200000: must be > control_bounds.thrust_n[0] "
             "= 300000");
@@ -113,46 +113,46 @@ TEST(ScenarioRules, TwoUavsStartingInsideDSafeArePhysicallyImpossible) {
   const std::string e = ScenarioError(
       Edit(V5(), "position_m: [-15000, -20000, -2000]", "position_m: [-16000, -38000, -3000]"));
   EXPECT_EQ(e,
-            "v5.yaml:28: uavs[1].position_m = 2449.489742783178 m from UAV 1: UAVs must start at "
+            "v5.yaml:29: uavs[1].position_m = 2449.489742783178 m from UAV 1: UAVs must start at "
             "least constraints.d_safe_m = 5000 m apart");
 }
 
 TEST(ScenarioRules, TargetListMustMatchTheUavCount) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "    - [-20000, -20000, 0]\n", "")),
-            "v5.yaml:51: target.offsets_m has 4 entries: must have one per UAV of uavs (5), in the "
+            "v5.yaml:52: target.offsets_m has 4 entries: must have one per UAV of uavs (5), in the "
             "same order");
 }
 
 TEST(ScenarioRules, CentreUavMustExist) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "centre_uav: 3", "centre_uav: 9")),
-            "v5.yaml:18: centre_uav = 9: must be the id of one of the UAVs in uavs");
+            "v5.yaml:19: centre_uav = 9: must be the id of one of the UAVs in uavs");
 }
 
 TEST(ScenarioRules, CentreTargetOffsetMustBeZero) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "    - [0, 0, 0]\n", "    - [0, 1000, 0]\n")),
-            "v5.yaml:53: target.offsets_m[2] = [0, 1000, 0]: the centre UAV's target offset must "
+            "v5.yaml:54: target.offsets_m[2] = [0, 1000, 0]: the centre UAV's target offset must "
             "be [0, 0, 0]");
 }
 
 TEST(ScenarioRules, TargetPlacesMustRespectTheDistances) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "    - [-10000, 10000, 0]\n", "    - [-19000, 19000, 0]\n")),
-            "v5.yaml:52: target.offsets_m[1] = 1414.213562373095 m from the place of UAV 1: target "
+            "v5.yaml:53: target.offsets_m[1] = 1414.213562373095 m from the place of UAV 1: target "
             "places must lie [d_safe_m, d_comm_m] = [5000, 45000] m apart");
 }
 
 TEST(ScenarioRules, DuplicateIdsAreAnError) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "- id: 2", "- id: 1")),
-            "v5.yaml:27: uavs[1].id = 1: ids must be unique");
+            "v5.yaml:28: uavs[1].id = 1: ids must be unique");
 }
 
 TEST(ScenarioRules, InitialSpeedMustBeInsideTheModel) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "speed_mps: 200", "speed_mps: 0.5")),
-            "v5.yaml:24: uavs[0].speed_mps = 0.5: must be > objective.model_limits.v_min_mps = 1");
+            "v5.yaml:25: uavs[0].speed_mps = 0.5: must be > objective.model_limits.v_min_mps = 1");
 }
 
 TEST(ScenarioRules, UnknownPenaltyModeIsAnError) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "mode: graded", "mode: steep")),
-            "v5.yaml:69: objective.nonphysical.mode = 'steep': must be flat or graded");
+            "v5.yaml:72: objective.nonphysical.mode = 'steep': must be flat or graded");
 }
 
 TEST(ScenarioRules, MalformedYamlIsAnError) {

@@ -1,11 +1,13 @@
 # The numerical core: Eigen, SLEEF (vector sin/cos) and the standard library only
 # (no DDS, no YAML, no I/O).
 add_library(apiary_core
+  src/certificate.cpp
   src/check.cpp
   src/log.cpp
   src/model.cpp
   src/scenario.cpp
   src/problem.cpp
+  src/refine.cpp
   src/formation_problem.cpp
   src/benchmark_functions.cpp
   src/evaluator.cpp

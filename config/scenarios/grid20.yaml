@@ -15,6 +15,7 @@ control_bounds:           # Table 5, per segment
 constraints:
   d_safe_m: 5000
   d_comm_m: 45000
+  formation_tolerance_m: 1   # a plan passes its certificate only with every UAV this close to its place
 centre_uav: 1
 # Start: a 4-column x 5-row grid, 6 km apart, heading +y at 200 m/s, level.
 uavs:
@@ -144,7 +145,9 @@ target:
 cptd:
   segments: 5             # n_p, as the paper's V5
   dt_p_s: [1, 100]        # our choice: the paper leaves the bounds of dt_p open
-  substeps: 20            # our choice: RK4 steps per segment
+  substeps: 20            # the global search model: RK4 steps per segment (the paper's reading)
+  max_step_s: 0.1         # the accurate planning model: RK4 steps of at most 0.1 s
+  reference_step_s: 0.0125  # the accuracy reference (certificates, the agents' flight)
 objective:
   sigma1: 1.0e7           # Section 4
   sigma2: 1.0e7

@@ -15,6 +15,7 @@ control_bounds:           # Table 5, per segment
 constraints:
   d_safe_m: 5000
   d_comm_m: 45000          # Section 4: 45 km
+  formation_tolerance_m: 1   # a plan passes its certificate only with every UAV this close to its place
 centre_uav: 3             # the formation's centre UAV m (J3 is relative to it)
 # Initial positions: Table 3, as in paper_v5.
 # Our choice (the paper says 'arbitrary'): every UAV starts at 200 m/s, level, heading +y.
@@ -56,7 +57,9 @@ target:
 cptd:
   segments: 5             # n_p (Table 4's Dim = 76 = 3*5*5 + 1)
   dt_p_s: [1, 100]        # our choice: the paper leaves the bounds of dt_p open
-  substeps: 20            # our choice: RK4 steps per segment
+  substeps: 20            # the global search model: RK4 steps per segment (the paper's reading)
+  max_step_s: 0.1         # the accurate planning model: RK4 steps of at most 0.1 s
+  reference_step_s: 0.0125  # the accuracy reference (certificates, the agents' flight)
 objective:
   sigma1: 1.0e7           # Section 4
   sigma2: 1.0e7

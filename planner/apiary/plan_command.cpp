@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "apiary/app/finish_plan.hpp"
 #include "apiary/app/progress.hpp"
 #include "apiary/app/result_json.hpp"
 #include "apiary/config.hpp"
@@ -20,6 +21,7 @@ std::string Fmt(const char* f, double v) {
 struct PlanArgs {
   std::string scenario;
   std::string output;
+  std::string refine = "on";
   RunOptions run;
 };
 
@@ -44,21 +46,26 @@ void RunPlan(const PlanArgs& a) {
       });
   bar.Finish();
 
-  const Objective& o = r.best;
+  const app::FinishedPlan f = app::FinishPlan(problem, r, a.refine == "on");
+  const Objective& o = f.certificate.objective;
   std::printf("scenario %s (%d UAVs, D = %d), optimizer %s, seed %llu\n", scenario.name.c_str(),
               scenario.num_uavs(), problem.dimension(), name.c_str(),
               static_cast<unsigned long long>(a.run.seed));
-  std::printf("T = %.3f s   J = %.6g   J1 = %.6g   J2 = %.6g   J3 = %.6g\n", o.T, o.J, o.J1, o.J2,
-              o.J3);
-  std::printf("feasible: %s (J1 = J2 = 0 and inside the model: %s)\n", o.feasible() ? "yes" : "no",
-              o.in_model ? "yes" : "no");
-  std::printf("terminal formation error: %.3f m (worst UAV)\n", o.formation_error_m);
+  std::printf("%s", app::DescribeFinishedPlan(scenario, f).c_str());
+  std::printf("T = %.3f s   J = %.6g   J1 = %.6g   J2 = %.6g   J3 = %.6g   (certified)\n", o.T, o.J,
+              o.J1, o.J2, o.J3);
+  std::printf(
+      "feasible: %s (certified: inside the model, controls in bounds, d_safe <= pairs "
+      "<= d_comm)\n",
+      f.certificate.feasible() ? "yes" : "no");
+  std::printf("terminal formation error: %.4g m (worst UAV, certified)\n",
+              f.certificate.max_terminal_error_m);
   std::printf("evaluations: %lld in %d cycles, %.2f s, %.0f evals/s, %d thread%s, %s kernel\n",
               r.evaluations, r.cycles, r.wall_s,
               r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0.0, threads,
               threads == 1 ? "" : "s", KernelName(problem.kernel()).c_str());
   if (!a.output.empty()) {
-    app::WriteJsonFile(a.output, app::PlanToJson(problem, r, {a.scenario, budget, threads}));
+    app::WriteJsonFile(a.output, app::PlanToJson(problem, r, {a.scenario, budget, threads}, &f));
     std::printf("wrote %s\n", a.output.c_str());
   }
 }
@@ -73,7 +80,9 @@ void RunEvaluate(const EvaluateArgs& a) {
   const FormationProblem problem(LoadScenarioFile(a.scenario), ParseKernel(a.kernel));
   const Eigen::VectorXd x = app::ReadDecisionVector(a.candidate, problem);
   const Objective o = problem.Evaluate(x.data());
-  std::printf("%s\n", app::ObjectiveToJson(o).dump(1).c_str());
+  nlohmann::json out = app::ObjectiveToJson(o);
+  out["certificate"] = app::CertificateToJson(problem.scenario(), Certify(problem.scenario(), x));
+  std::printf("%s\n", out.dump(1).c_str());
 }
 
 }  // namespace
@@ -85,6 +94,10 @@ void AddPlanCommand(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--output,-o", args->output, "Write the plan as JSON to this file");
+  cmd->add_option("--refine", args->refine,
+                  "Local refinement (least time) on the accurate model after the global search")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   args->run.Register(*cmd);
   cmd->callback([args] { RunPlan(*args); });
 }

@@ -43,9 +43,13 @@ void Scenario::Validate() const {
 
   Gt("constraints.d_safe_m", d_safe_m, 0);
   Gt("constraints.d_comm_m", d_comm_m, d_safe_m, "constraints.d_safe_m");
+  Gt("constraints.formation_tolerance_m", formation_tolerance_m, 0);
 
   IntIn("cptd.segments", cptd.segments, 1, 10000);
   IntIn("cptd.substeps", cptd.substeps, 1, 100000);
+  InLeftOpen("cptd.max_step_s", cptd.max_step_s, 0, 10);
+  Gt("cptd.reference_step_s", cptd.reference_step_s, 1e-6);
+  Le("cptd.reference_step_s", cptd.reference_step_s, cptd.max_step_s, "cptd.max_step_s");
   Gt("cptd.dt_p_s[0]", cptd.dt_min_s, 0);
   Gt("cptd.dt_p_s[1]", cptd.dt_max_s, cptd.dt_min_s, "cptd.dt_p_s[0]");
   Le("cptd.dt_p_s[1]", cptd.dt_max_s, 1e6);

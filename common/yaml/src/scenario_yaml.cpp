@@ -34,6 +34,7 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   auto c = r.Map("constraints");
   s.d_safe_m = c.Real("d_safe_m");
   s.d_comm_m = c.Real("d_comm_m");
+  s.formation_tolerance_m = c.Real("formation_tolerance_m");
   c.Finish();
 
   const int centre_id = r.Int32("centre_uav");
@@ -78,6 +79,8 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   s.cptd.dt_min_s = dt[0];
   s.cptd.dt_max_s = dt[1];
   s.cptd.substeps = k.Int32("substeps");
+  s.cptd.max_step_s = k.Real("max_step_s");
+  s.cptd.reference_step_s = k.Real("reference_step_s");
   k.Finish();
 
   auto o = r.Map("objective");

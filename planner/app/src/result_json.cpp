@@ -1,5 +1,7 @@
 #include "apiary/app/result_json.hpp"
 
+#include "apiary/app/finish_plan.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -38,10 +40,13 @@ json TraceToJson(const std::vector<TracePoint>& trace) {
       {"T", T}};
 }
 
-json PlanToJson(const FormationProblem& problem, const RunResult& run, const PlanMetadata& meta) {
+json PlanToJson(const FormationProblem& problem, const RunResult& run, const PlanMetadata& meta,
+                const FinishedPlan* finished) {
   const Scenario& sc = problem.scenario();
-  const ControlPlan plan = problem.Decode(run.best_x);
-  const Trajectory traj = problem.Simulate(run.best_x);
+  const Eigen::VectorXd& best_x = finished ? finished->x : run.best_x;
+  const ControlPlan plan = problem.Decode(best_x);
+  const Trajectory traj =
+      problem.Simulate(best_x, StepsPerSegment(plan.dt_p_s, sc.cptd.max_step_s));
 
   json controls = json::array();
   for (int i = 0; i < sc.num_uavs(); ++i) {
@@ -79,8 +84,8 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
   }
   json uav_ids = json::array();
   for (const auto& u : sc.uavs) uav_ids.push_back(u.id);
-  std::vector<double> dv(run.best_x.data(), run.best_x.data() + run.best_x.size());
-  return json{
+  std::vector<double> dv(best_x.data(), best_x.data() + best_x.size());
+  json doc{
       {"format", "apiary.plan/1"},
       {"scenario", sc.name},
       {"scenario_file", meta.scenario_file},
@@ -92,7 +97,7 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
        {{"kind", meta.budget.kind == Budget::Kind::kCycles ? "cycles" : "evaluations"},
         {"amount", meta.budget.amount}}},
       {"decision_vector", dv},
-      {"objective", ObjectiveToJson(run.best)},
+      {"objective", ObjectiveToJson(finished ? finished->certificate.objective : run.best)},
       {"dt_p_s", plan.dt_p_s},
       {"controls", controls},
       {"trajectories", trajectories},
@@ -104,6 +109,12 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
       {"wall_s", run.wall_s},
       {"threads", meta.threads},
   };
+  if (finished) {
+    doc["search_objective"] = ObjectiveToJson(finished->search);
+    doc["refinement"] = finished->refine ? RefineToJson(*finished->refine) : json(nullptr);
+    doc["certificate"] = CertificateToJson(sc, finished->certificate);
+  }
+  return doc;
 }
 
 Eigen::VectorXd DecisionVectorFromJson(const json& doc, const Problem& problem,

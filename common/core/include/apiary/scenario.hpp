@@ -26,7 +26,15 @@ struct CptdSettings {
   int segments = 5;       // n_p: piecewise-constant segments per UAV, in [1, 10000]
   double dt_min_s = 1.0;  // bounds of the segment length dt_p
   double dt_max_s = 100.0;
-  int substeps = 20;  // fixed RK4 steps per segment, in [1, 100000]
+  // The global search's model: fixed RK4 steps per segment, in [1, 100000] (the paper's
+  // reading: 20). Cheap and coarse; the search only finds the basin.
+  int substeps = 20;
+  // The accurate planning model: RK4 steps of at most this many seconds (the local
+  // refinement stage plans on it), in (0, 10].
+  double max_step_s = 0.1;
+  // The accuracy reference: every certificate and every agent's flight integrate with
+  // steps of at most this (s), in (0, max_step_s].
+  double reference_step_s = 0.0125;
 };
 
 // Where the model stops being trusted: it divides by v and cos(gamma).
@@ -58,6 +66,8 @@ struct Scenario {
   ControlBounds bounds;
   double d_safe_m = 5000;
   double d_comm_m = 45000;
+  // A plan passes its certificate only with every UAV within this distance of its place (m).
+  double formation_tolerance_m = 1.0;
   int centre_index = 0;  // index into uavs of the formation's centre UAV m
   std::vector<UavSpec> uavs;
   CptdSettings cptd;

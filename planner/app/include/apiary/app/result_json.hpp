@@ -20,10 +20,14 @@ struct PlanMetadata {
   int threads = 1;
 };
 
-// The whole plan: decision vector, objective, per-UAV controls and trajectory samples,
-// convergence trace, seed and scenario.
+struct FinishedPlan;
+
+// The whole plan: decision vector, objective, per-UAV controls and trajectory samples
+// (on the accurate planning grid), convergence trace, seed and scenario. With `finished`
+// (app/finish_plan.hpp) the plan is the finished one: its decision vector, the certified
+// objective, and the search's objective, the refinement and the certificate beside it.
 nlohmann::json PlanToJson(const FormationProblem& problem, const RunResult& run,
-                          const PlanMetadata& meta);
+                          const PlanMetadata& meta, const FinishedPlan* finished = nullptr);
 
 // Reads `decision_vector` from a JSON file and checks it against the problem: the
 // length, every value a finite number inside its bound. Throws std::runtime_error with
