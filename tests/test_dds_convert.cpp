@@ -126,12 +126,38 @@ TEST(DdsConvert, StateRules) {
   EXPECT_EQ(CheckState(m), "state of UAV 3 (seq 8): phase = 7: must be 0, 1 or 2");
 }
 
+// A certificate that passed (the conversion tests are about the message, not the plan).
+const Certificate& PassedCertificate(const Scenario& s) {
+  static Certificate c;
+  c.in_model = c.controls_in_bounds = true;
+  c.terminal_error_m.assign(s.num_uavs(), 0.01);
+  c.max_terminal_error_m = 0.01;
+  c.tolerance_m = 1;
+  c.d_safe_m = s.d_safe_m;
+  c.d_comm_m = s.d_comm_m;
+  c.min_pair_m = s.d_safe_m + 1;
+  c.max_pair_m = s.d_comm_m - 1;
+  return c;
+}
+
 msg::ControlPlan_ GoodPlan(const FormationProblem& p) {
   const Eigen::VectorXd x = testing::UniformPlan(p, 40000, 1, 0, 20);
   PlanContext ctx;
   ctx.plan_id = 4;
   ctx.time_scale = 10;
+  ctx.certificate = &PassedCertificate(p.scenario());
   return PlanToMsg(p, x, 1, p.Simulate(x), ctx);
+}
+
+TEST(DdsConvert, APlanWhoseCertificateFailedIsNeverFlown) {
+  const FormationProblem p(V5());
+  msg::ControlPlan_ m = GoodPlan(p);
+  ASSERT_EQ(CheckPlan(m, p.scenario(), 2), "");
+  m.certificate_passed(false);
+  m.certified_terminal_error_m(185);
+  EXPECT_EQ(CheckPlan(m, p.scenario(), 2),
+            "plan 4 for UAV 2: certificate_passed = false: the planner's certificate failed "
+            "(certified terminal error 185 m), a failed plan is never flown");
 }
 
 TEST(DdsConvert, PlanCarriesTheScheduleAndPasses) {

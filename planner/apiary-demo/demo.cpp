@@ -44,9 +44,21 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
                  "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");
 }
 
+std::vector<std::string> DemoOutcome::OutOfTolerance() const {
+  std::vector<std::string> out;
+  for (const auto& [id, r] : arrived) {
+    if (!(r.formation_error_m() <= tolerance_m)) {
+      char b[96];
+      std::snprintf(b, sizeof b, "UAV %d (%.4g m)", id, r.formation_error_m());
+      out.push_back(b);
+    }
+  }
+  return out;
+}
+
 bool DemoOutcome::ok() const {
   return !failed && done && rejections.empty() && breaches.empty() &&
-         static_cast<int>(arrived.size()) == num_uavs;
+         static_cast<int>(arrived.size()) == num_uavs && OutOfTolerance().empty();
 }
 
 void DemoOutcome::Print(std::FILE* f) const {
@@ -67,12 +79,27 @@ void DemoOutcome::Print(std::FILE* f) const {
         done->message().c_str(), static_cast<unsigned long long>(done->rejected_samples()),
         static_cast<unsigned long long>(done->resent_chunks()));
   }
+  if (done) {
+    std::fprintf(f,
+                 "certificate: %s; worst UAV %.4g m, pair distances %.1f .. %.1f m (continuous "
+                 "time); global search's T %.3f s before refinement\n",
+                 done->certificate_passed() ? "passed" : "FAILED", done->certified_error_m(),
+                 done->certified_min_pair_m(), done->certified_max_pair_m(), done->search_t_s());
+  }
+  std::fprintf(f, "terminal formation error per UAV (m; tolerance %.4g m):\n", tolerance_m);
+  std::fprintf(f, "  UAV   planned (accurate model)   certified (reference)   flown (agent)\n");
   double worst = 0;
   for (const auto& [id, r] : arrived) {
-    std::fprintf(
-        f, "agent %d: arrived at t = %.2f s, terminal formation error %.1f m, %u breaches seen\n",
-        id, r.sim_time_s(), r.formation_error_m(), r.breaches());
+    auto p = plans.find(id);
+    const double planned = p == plans.end() ? -1 : p->second.planned_terminal_error_m();
+    const double certified = p == plans.end() ? -1 : p->second.certified_terminal_error_m();
+    std::fprintf(f, "  %3d   %24.4g   %21.4g   %13.4g%s\n", id, planned, certified,
+                 r.formation_error_m(), r.formation_error_m() <= tolerance_m ? "" : "  OUT");
     worst = std::max(worst, r.formation_error_m());
+  }
+  for (const auto& [id, r] : arrived) {
+    std::fprintf(f, "agent %d: arrived at t = %.2f s, %u breaches seen\n", id, r.sim_time_s(),
+                 r.breaches());
   }
   for (const auto& r : rejections)
     std::fprintf(f, "agent %u REJECTED the plan: %s\n", r.uav_id(), r.detail().c_str());
@@ -84,8 +111,15 @@ void DemoOutcome::Print(std::FILE* f) const {
   std::fprintf(
       f,
       "breaches seen by the agents: %zu; agents arrived: %zu of %d; worst terminal formation "
-      "error %.1f m\n",
+      "error %.4g m (flown)\n",
       breaches.size(), arrived.size(), out.num_uavs, worst);
+  const std::vector<std::string> outside = OutOfTolerance();
+  if (!outside.empty()) {
+    std::string list;
+    for (const auto& u : outside) list += (list.empty() ? "" : ", ") + u;
+    std::fprintf(f, "FAILED: flown terminal error above the tolerance of %.4g m: %s\n", tolerance_m,
+                 list.c_str());
+  }
   if (failed) std::fprintf(f, "FAILED: %s\n", why.c_str());
   std::fprintf(f, "demo: %s\n", ok() ? "OK" : "FAILED");
 }
@@ -102,6 +136,7 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   const Scenario sc = LoadScenarioFile(scenario_file);
   out.scenario_name = sc.name;
   out.num_uavs = sc.num_uavs();
+  out.tolerance_m = sc.formation_tolerance_m;
   const std::string bin = ExecutableDir();
   app::MakeDirectories(logs, "--logs");
   const std::string dom = std::to_string(domain);
@@ -113,11 +148,14 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   std::fflush(stdout);
   // Our own participant first, so the agents' transient-local reports reach us.
   std::map<int, std::unique_ptr<SampleQueue<msg::AgentReport_>>> reports;
+  std::map<int, std::unique_ptr<SampleQueue<msg::ControlPlan_>>> plans;
   SampleQueue<msg::PlannerStatus_> status;
   Node node({domain, Network::kLoopback, "", "demo-monitor"});
   for (const UavSpec& u : sc.uavs) {
     reports[u.id] = std::make_unique<SampleQueue<msg::AgentReport_>>();
     node.Reader<msg::AgentReport_PubSubType>(ReportTopic(u.id), kReportReader, reports[u.id].get());
+    plans[u.id] = std::make_unique<SampleQueue<msg::ControlPlan_>>();
+    node.Reader<msg::ControlPlan_PubSubType>(PlanTopic(u.id), kLatchedReader, plans[u.id].get());
   }
   node.Reader<msg::PlannerStatus_PubSubType>(kStatusTopic, kLatchedReader, &status);
 
@@ -172,6 +210,9 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
                     s->cycle(), s->best_j(), s->evaluations_per_s(), s->workers());
         std::fflush(stdout);
       }
+    }
+    for (auto& [id, q] : plans) {
+      while (auto p = q->TryPop()) out.plans[id] = *p;
     }
     for (auto& [id, q] : reports) {
       while (auto r = q->TryPop()) {

@@ -36,9 +36,14 @@ struct DemoOutcome {
   std::optional<msg::PlannerStatus_> done;   // the planner's final status
   std::map<int, msg::AgentReport_> arrived;  // by UAV id
   std::vector<msg::AgentReport_> breaches, rejections;
+  std::map<int, msg::ControlPlan_> plans;      // the plan each UAV was sent, by UAV id
+  double tolerance_m = 1;                      // the scenario's formation tolerance
   bool failed = false;
   std::string why;
 
+  // UAVs whose flown terminal error exceeds the tolerance, as "id (error m)".
+  std::vector<std::string> OutOfTolerance() const;
+  // The planner succeeded, every agent arrived within the tolerance, no breach, no rejection.
   bool ok() const;
   void Print(std::FILE* out) const;
 };

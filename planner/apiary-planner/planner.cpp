@@ -10,6 +10,7 @@
 #include <optional>
 #include <thread>
 
+#include "apiary/app/finish_plan.hpp"
 #include "apiary/app/result_json.hpp"
 #include "apiary/app/run_options.hpp"
 #include "apiary/config.hpp"
@@ -137,6 +138,13 @@ class Planner::Impl {
       m.best_t_s(o->T);
       m.formation_error_m(o->formation_error_m);
     }
+    if (last_certificate_ && (phase == kDone || phase == kFailed) && r) {
+      m.certificate_passed(last_certificate_->passed());
+      m.certified_error_m(last_certificate_->max_terminal_error_m);
+      m.certified_min_pair_m(last_certificate_->min_pair_m);
+      m.certified_max_pair_m(last_certificate_->max_pair_m);
+      m.search_t_s(search_t_);
+    }
     m.rejected_samples(rejected_ + farm_->stats().rejected);
     m.resent_chunks(farm_->stats().chunks_resent);
     m.message(message);
@@ -219,6 +227,7 @@ class Planner::Impl {
   bool Job(Scenario s, std::uint64_t seed, const std::string& optimizer,
            std::optional<Budget> budget_override) {
     ++job_id_;
+    last_certificate_.reset();
     Status(kWaitingForStates,
            "waiting for the states of " + std::to_string(s.num_uavs()) + " UAVs");
     std::string error;
@@ -265,30 +274,57 @@ class Planner::Impl {
     } catch (const std::exception& e) {
       return Fail(e.what());
     }
-    const Trajectory predicted = problem->Simulate(r.best_x);
+    // The plan is true only on the accurate model: refine, then certify (app/finish_plan.hpp).
+    Status(kOptimising, "refining the plan on the accurate model", &r, 0, 0, nullptr, 0);
+    const app::FinishedPlan fin = app::FinishPlan(*problem, r, o_.refine);
+    const Certificate& cert = fin.certificate;
+    const Eigen::VectorXd& x = fin.x;
+    const Trajectory predicted = problem->Simulate(x, ReferenceSteps(s, problem->Decode(x).dt_p_s));
+    const Trajectory planned =
+        problem->Simulate(x, StepsPerSegment(problem->Decode(x).dt_p_s, s.cptd.max_step_s));
     PlanContext ctx;
     ctx.job_id = job_id_;
     ctx.plan_id = job_id_;
     ctx.start_sim_time_s = 0;
     ctx.start_unix_time_s = UnixNow() + o_.start_delay_s;
     ctx.time_scale = o_.time_scale;
+    ctx.certificate = &cert;
     for (int i = 0; i < s.num_uavs(); ++i) {
-      msg::ControlPlan_ m = PlanToMsg(*problem, r.best_x, i, predicted, ctx);
+      const UavState& e = planned.states[i].back();
+      const UavState& m = planned.states[s.centre_index].back();
+      const auto& off = s.uavs[i].target_offset_m;
+      ctx.planned_terminal_error_m.push_back(
+          std::hypot(e.x - m.x - off[0], e.y - m.y - off[1], e.z - m.z - off[2]));
+    }
+    for (int i = 0; i < s.num_uavs(); ++i) {
+      msg::ControlPlan_ m = PlanToMsg(*problem, x, i, predicted, ctx);
       plan_writers_[s.uavs[i].id]->write(&m);
     }
+    std::printf("%s", app::DescribeFinishedPlan(s, fin).c_str());
+    r.best = cert.objective;  // what the status and the summary report: the certified plan
+    r.best_x = x;
+    last_certificate_ = cert;
+    search_t_ = fin.search.T;
     const double eps = r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0;
     const FarmStats& fs = farm_->stats();
     std::string used;
     for (const auto& w : fs.workers_used) used += (used.empty() ? "" : ",") + w;
-    Status(kDone,
-           "plan " + std::to_string(job_id_) +
-               " published; workers used: " + (used.empty() ? "none" : used),
-           &r, 0, 0, nullptr, eps);
+    if (cert.passed()) {
+      Status(kDone,
+             "plan " + std::to_string(job_id_) +
+                 " published, certificate passed; workers used: " + (used.empty() ? "none" : used),
+             &r, 0, 0, nullptr, eps);
+    } else {
+      // Published so that every station sees it, marked failed: agents refuse it.
+      Status(kFailed,
+             "plan " + std::to_string(job_id_) + " FAILED its certificate: " + cert.failure(s),
+             &r, 0, 0, nullptr, eps);
+    }
     std::printf(
-        "planner: job %u done: T = %.3f s, J = %.6g (J1 %.6g, J2 %.6g, J3 %.6g), feasible %s, "
-        "formation error %.1f m\n",
+        "planner: job %u done: T = %.3f s, J = %.6g (J1 %.6g, J2 %.6g, J3 %.6g), certificate %s, "
+        "formation error %.4g m (certified)\n",
         job_id_, r.best.T, r.best.J, r.best.J1, r.best.J2, r.best.J3,
-        r.best.feasible() ? "yes" : "no", r.best.formation_error_m);
+        cert.passed() ? "passed" : "FAILED", cert.max_terminal_error_m);
     std::printf(
         "planner: %lld evaluations in %.2f s (%.0f/s); chunks %llu to workers, %llu local, %llu "
         "re-sent, %llu duplicate; rejected samples %llu; workers used: %s\n",
@@ -299,14 +335,16 @@ class Planner::Impl {
         static_cast<unsigned long long>(rejected_ + fs.rejected),
         used.empty() ? "none" : used.c_str());
     std::fflush(stdout);
+    if (!cert.passed()) std::fprintf(stderr, "planner: job %u: plan FAILED its certificate: %s\n", job_id_, cert.failure(s).c_str());
     if (!o_.output.empty()) {
-      app::WriteJsonFile(
-          o_.output, app::PlanToJson(*problem, r, {o_.scenario, budget, farm_->ready_workers()}));
+      app::WriteJsonFile(o_.output, app::PlanToJson(*problem, r,
+                                                    {o_.scenario, budget, farm_->ready_workers()},
+                                                    &fin));
     }
     for (auto& [id, w] : plan_writers_)
       w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     status_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-    return true;
+    return cert.passed();
   }
 
   const std::atomic<bool>* stop_ = nullptr;
@@ -326,6 +364,8 @@ class Planner::Impl {
                                   static_cast<std::uint64_t>(getpid())) %
                                  1000000000u * 2u);
   std::uint64_t rejected_ = 0;
+  std::optional<Certificate> last_certificate_;  // of this job's plan, once finished
+  double search_t_ = 0;
 };
 
 Planner::Planner(const PlannerOptions& o, Scenario base)
@@ -365,6 +405,9 @@ void RegisterPlannerOptions(CLI::App& app, PlannerOptions& o) {
   app.add_option("--start-delay-s", o.start_delay_s,
                  "Wall seconds between publishing the plan and its start")
       ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  app.add_option("--refine", o.refine,
+                 "Local refinement (least time) on the accurate model after the global search")
       ->capture_default_str();
   app.add_flag("--serve", o.serve, "Keep running and plan on formation requests (no initial plan)");
   app.add_option("--output,-o", o.output, "Write the plan file (docs/plan-format.md)");

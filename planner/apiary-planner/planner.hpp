@@ -37,6 +37,7 @@ struct PlannerOptions {
   bool serve = false;
   std::string output;
   dds::FarmOptions farm;
+  bool refine = true;  // the local refinement stage after the global search
 };
 
 // Registers every option of apiary-planner on `app`, bound to `o`.

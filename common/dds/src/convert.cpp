@@ -292,6 +292,16 @@ msg::ControlPlan_ PlanToMsg(const FormationProblem& p, const Eigen::VectorXd& x,
   m.predicted_v_mps(e.v);
   m.predicted_gamma_rad(e.gamma);
   m.predicted_chi_rad(e.chi);
+  if (!ctx.certificate) throw std::invalid_argument("PlanToMsg: a plan needs its certificate");
+  const Certificate& c = *ctx.certificate;
+  m.certificate_passed(c.passed());
+  m.certified_terminal_error_m(c.terminal_error_m.at(uav));
+  m.planned_terminal_error_m(static_cast<std::size_t>(uav) < ctx.planned_terminal_error_m.size()
+                                 ? ctx.planned_terminal_error_m[uav]
+                                 : -1.0);
+  m.certified_min_pair_m(c.min_pair_m);
+  m.certified_max_pair_m(c.max_pair_m);
+  m.formation_tolerance_m(c.tolerance_m);
   return m;
 }
 
@@ -325,6 +335,11 @@ std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id)
     if (!std::isfinite(x.v)) return at + ": " + x.name + " = " + Num(x.v) + ": must be finite";
   }
   if (!(m.time_scale() > 0)) return at + ": time_scale = " + Num(m.time_scale()) + ": must be > 0";
+  if (!m.certificate_passed()) {
+    return at + ": certificate_passed = false: the planner's certificate failed (certified "
+                "terminal error " +
+           Num(m.certified_terminal_error_m()) + " m), a failed plan is never flown";
+  }
   if (m.dt_p_s() < s.cptd.dt_min_s || m.dt_p_s() > s.cptd.dt_max_s) {
     return at + ": dt_p_s = " + Num(m.dt_p_s()) + ": must lie in [" + Num(s.cptd.dt_min_s) + ", " +
            Num(s.cptd.dt_max_s) + "]";

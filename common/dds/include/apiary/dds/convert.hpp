@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "apiary/certificate.hpp"
 #include "apiary/formation_problem.hpp"
 #include "apiary/problem.hpp"
 #include "apiary/scenario.hpp"
@@ -41,8 +42,11 @@ std::string CheckState(const msg::UavState_& m);
 struct PlanContext {
   std::uint32_t job_id = 0, plan_id = 0;
   double start_sim_time_s = 0, start_unix_time_s = 0, time_scale = 1;
+  const Certificate* certificate = nullptr;   // of the plan; required
+  std::vector<double> planned_terminal_error_m;  // per UAV, the planner's accurate model
 };
-// The plan message for UAV index `uav` of a decision vector.
+// The plan message for UAV index `uav` of a decision vector; `predicted` is the plan's
+// rollout on the reference grid (its terminal states).
 msg::ControlPlan_ PlanToMsg(const FormationProblem& p, const Eigen::VectorXd& x, int uav,
                             const Trajectory& predicted, const PlanContext& ctx);
 // Checks a plan against the agent's own scenario (segment count, bounds, finiteness).
