@@ -7,6 +7,7 @@ add_executable(core_tests
   test_cli_json.cpp
   test_batch_kernel.cpp
   test_runs.cpp
+  test_certificate.cpp
 )
 target_link_libraries(core_tests PRIVATE apiary_app GTest::gtest_main apiary_warnings)
 target_compile_definitions(core_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -36,8 +36,8 @@ struct DemoOutcome {
   std::optional<msg::PlannerStatus_> done;   // the planner's final status
   std::map<int, msg::AgentReport_> arrived;  // by UAV id
   std::vector<msg::AgentReport_> breaches, rejections;
-  std::map<int, msg::ControlPlan_> plans;      // the plan each UAV was sent, by UAV id
-  double tolerance_m = 1;                      // the scenario's formation tolerance
+  std::map<int, msg::ControlPlan_> plans;  // the plan each UAV was sent, by UAV id
+  double tolerance_m = 1;                  // the scenario's formation tolerance
   bool failed = false;
   std::string why;
 

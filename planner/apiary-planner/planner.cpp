@@ -317,8 +317,8 @@ class Planner::Impl {
     } else {
       // Published so that every station sees it, marked failed: agents refuse it.
       Status(kFailed,
-             "plan " + std::to_string(job_id_) + " FAILED its certificate: " + cert.failure(s),
-             &r, 0, 0, nullptr, eps);
+             "plan " + std::to_string(job_id_) + " FAILED its certificate: " + cert.failure(s), &r,
+             0, 0, nullptr, eps);
     }
     std::printf(
         "planner: job %u done: T = %.3f s, J = %.6g (J1 %.6g, J2 %.6g, J3 %.6g), certificate %s, "
@@ -335,11 +335,13 @@ class Planner::Impl {
         static_cast<unsigned long long>(rejected_ + fs.rejected),
         used.empty() ? "none" : used.c_str());
     std::fflush(stdout);
-    if (!cert.passed()) std::fprintf(stderr, "planner: job %u: plan FAILED its certificate: %s\n", job_id_, cert.failure(s).c_str());
+    if (!cert.passed())
+      std::fprintf(stderr, "planner: job %u: plan FAILED its certificate: %s\n", job_id_,
+                   cert.failure(s).c_str());
     if (!o_.output.empty()) {
-      app::WriteJsonFile(o_.output, app::PlanToJson(*problem, r,
-                                                    {o_.scenario, budget, farm_->ready_workers()},
-                                                    &fin));
+      app::WriteJsonFile(
+          o_.output,
+          app::PlanToJson(*problem, r, {o_.scenario, budget, farm_->ready_workers()}, &fin));
     }
     for (auto& [id, w] : plan_writers_)
       w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));

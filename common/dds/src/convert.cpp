@@ -336,8 +336,9 @@ std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id)
   }
   if (!(m.time_scale() > 0)) return at + ": time_scale = " + Num(m.time_scale()) + ": must be > 0";
   if (!m.certificate_passed()) {
-    return at + ": certificate_passed = false: the planner's certificate failed (certified "
-                "terminal error " +
+    return at +
+           ": certificate_passed = false: the planner's certificate failed (certified "
+           "terminal error " +
            Num(m.certified_terminal_error_m()) + " m), a failed plan is never flown";
   }
   if (m.dt_p_s() < s.cptd.dt_min_s || m.dt_p_s() > s.cptd.dt_max_s) {

@@ -42,7 +42,7 @@ std::string CheckState(const msg::UavState_& m);
 struct PlanContext {
   std::uint32_t job_id = 0, plan_id = 0;
   double start_sim_time_s = 0, start_unix_time_s = 0, time_scale = 1;
-  const Certificate* certificate = nullptr;   // of the plan; required
+  const Certificate* certificate = nullptr;      // of the plan; required
   std::vector<double> planned_terminal_error_m;  // per UAV, the planner's accurate model
 };
 // The plan message for UAV index `uav` of a decision vector; `predicted` is the plan's

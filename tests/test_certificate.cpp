@@ -1,0 +1,112 @@
+// The certificate (a plan is true only on the accuracy reference) and the refinement stage
+// (the least time on the accurate model).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "apiary/certificate.hpp"
+#include "apiary/config.hpp"
+#include "apiary/formation_problem.hpp"
+#include "apiary/optimizer.hpp"
+#include "apiary/refine.hpp"
+#include "test_support.hpp"
+
+namespace apiary {
+namespace {
+
+Scenario V5() {
+  return LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/paper_v5.yaml");
+}
+
+// Two UAVs head-on on parallel tracks 3 m apart, d_safe = 5 m, a reference step of 0.1 s:
+// they close at 400 m/s, 40 m per step, and pass each other half-way between two steps,
+// where no grid point sees them (20.2 m apart at the nearest points).
+Scenario HeadOn() {
+  Scenario s = testing::TwoUavScenario();
+  s.d_safe_m = 5;
+  s.d_comm_m = 45000;
+  s.uavs[0].initial = {0, 0, 0, 200, 0, M_PI / 2};
+  s.uavs[1].initial = {3, 420, 0, 200, 0, -M_PI / 2};
+  s.uavs[1].target_offset_m = {3, -420, 0};
+  s.cptd.max_step_s = 0.1;
+  s.cptd.reference_step_s = 0.1;
+  return s;
+}
+
+TEST(Certificate, CatchesAPairThatCrossesBetweenTwoIntegrationPoints) {
+  const Scenario s = HeadOn();
+  const FormationProblem p(s, Kernel::kScalar);
+  const Eigen::VectorXd x = testing::UniformPlan(p, testing::TrimThrust(s, 200), 1, 0, 2.1);
+  // The grid alone never sees them closer than 20 m ...
+  const Trajectory grid = p.Simulate(x, ReferenceSteps(s, 2.1));
+  EXPECT_GT(grid.min_pair_distance_m, 20);
+  // ... the certificate bounds the distance between the points and finds the 3 m pass.
+  const Certificate c = Certify(s, x);
+  EXPECT_EQ(c.steps_per_segment, 21);
+  EXPECT_LT(c.min_pair_m, 3.01);
+  EXPECT_GT(c.min_pair_m, 2.9);
+  EXPECT_NEAR(c.min_pair_time_s, 1.05, 1e-6);
+  EXPECT_FALSE(c.feasible());
+  EXPECT_NE(c.failure(s).find("UAVs 1 and 2 come within"), std::string::npos) << c.failure(s);
+}
+
+TEST(Certificate, StepsPerSegmentAreTheFewestWithinTheBound) {
+  EXPECT_EQ(StepsPerSegment(1.0, 0.1), 10);
+  EXPECT_EQ(StepsPerSegment(1.05, 0.1), 11);
+  EXPECT_EQ(StepsPerSegment(0.01, 0.1), 1);
+}
+
+// The global search on its coarse model (20 RK4 steps per segment, ~1 s steps) exploits its
+// error: the plan it finds is centimetres from the V there and hundreds of metres on the
+// reference (measured: 0.016 m vs 673 m). The certificate says so; the refinement on the
+// accurate model turns it into a plan that passes.
+TEST(Certificate, ACoarseOnlyPlanFailsAndItsRefinementPasses) {
+  const Scenario s = V5();
+  const FormationProblem p(s);
+  SerialEvaluator ev;
+  auto opt = MakeOptimizer("best", OptimizerSettings{}, p, 1);
+  const RunResult r = Minimize(*opt, p, ev, Budget::Evaluations(54000), 1);
+  ASSERT_LT(r.best.formation_error_m, 1.0);  // the V, in the search's own model
+  const Certificate before = Certify(s, r.best_x);
+  EXPECT_FALSE(before.passed());
+  EXPECT_GT(before.max_terminal_error_m, 100)
+      << "coarse " << r.best.formation_error_m << " m, reference " << before.max_terminal_error_m
+      << " m";
+
+  RefineSettings rs;
+  rs.h_max_s = s.cptd.max_step_s;
+  rs.polish_h_max_s = s.cptd.max_step_s / 2;
+  const RefineResult a = Refine(s, r.best_x, rs);
+  ASSERT_TRUE(a.improved) << a.status;
+  const Certificate after = Certify(s, a.x);
+  EXPECT_TRUE(after.passed()) << after.failure(s);
+  EXPECT_LT(after.max_terminal_error_m, 0.05);
+  EXPECT_LE(a.T_end, a.T_start);
+  for (int j = 0; j < p.dimension(); ++j) {
+    EXPECT_GE(a.x[j], p.lower()[j]) << j;
+    EXPECT_LE(a.x[j], p.upper()[j]) << j;
+  }
+  // Deterministic: counts, never the clock, stop it.
+  const RefineResult b = Refine(s, r.best_x, rs);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.lm_iterations, b.lm_iterations);
+}
+
+TEST(Refine, NeverReturnsWorseThanItsStart) {
+  const Scenario s = V5();
+  const FormationProblem p(s);
+  // Full thrust and the largest load factor: the rollout leaves the model within seconds.
+  Eigen::VectorXd x = testing::UniformPlan(p, 200000, 20, 0, 50);
+  RefineSettings rs;
+  rs.max_lm_total = 50;
+  rs.max_lm_start_repair = 20;
+  const RefineResult r = Refine(s, x, rs);
+  if (!r.improved) {
+    EXPECT_EQ(r.x, x);
+  } else {
+    EXPECT_TRUE(Certify(s, r.x).feasible());
+  }
+}
+
+}  // namespace
+}  // namespace apiary
