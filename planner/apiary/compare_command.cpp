@@ -1,10 +1,12 @@
 // `apiary compare`: every optimiser on several scenarios and seeds at one evaluation budget,
 // runs in parallel over the cores; a table of medians and worst cases, and the raw results.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 
+#include "apiary/app/finish_plan.hpp"
 #include "apiary/app/result_json.hpp"
 #include "apiary/app/runs.hpp"
 #include "apiary/config.hpp"
@@ -26,6 +28,7 @@ struct CompareArgs {
   double trim = -1;  // < 0: each optimiser's own initialisation
   std::string out = "out/compare";
   std::string progress = "auto";
+  std::string refine = "on";
 };
 
 struct Job {
@@ -33,6 +36,8 @@ struct Job {
   std::uint64_t seed;
   RunResult result;
   std::string scenario;
+  app::FinishedPlan finished;  // refined (with --refine on) and certified
+  double total_s = 0;          // search + refinement + certificate (s)
 };
 
 // At most ~100 trace points per run, log-spaced in evaluations, plus the last.
@@ -63,7 +68,7 @@ void RunCompare(const CompareArgs& a) {
   for (std::size_t s = 0; s < scenarios.size(); ++s) {
     for (const auto& o : a.optimizers) {
       for (int k = 0; k < a.seeds; ++k)
-        jobs.push_back({a.scenarios[s], o, a.first_seed + k, {}, scenarios[s].name});
+        jobs.push_back({a.scenarios[s], o, a.first_seed + k, {}, scenarios[s].name, {}, 0});
     }
   }
   OptimizerPreset preset = DefaultPreset();
@@ -76,7 +81,10 @@ void RunCompare(const CompareArgs& a) {
     const FormationProblem problem(LoadScenarioFile(job.scenario_file));
     SerialEvaluator ev;  // one run per core: parallel over runs, not within one
     auto opt = MakeOptimizer(job.optimizer, preset.settings, problem, job.seed);
+    const auto t0 = std::chrono::steady_clock::now();
     job.result = Minimize(*opt, problem, ev, budget, job.seed);
+    job.finished = app::FinishPlan(problem, job.result, a.refine == "on");
+    job.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return job.scenario + " " + job.optimizer + " seed " + std::to_string(job.seed);
   });
 
@@ -88,37 +96,45 @@ void RunCompare(const CompareArgs& a) {
                    {"optimizer", j.optimizer},
                    {"seed", j.seed},
                    {"objective", app::ObjectiveToJson(o)},
+                   {"certificate", app::CertificateToJson(LoadScenarioFile(j.scenario_file),
+                                                          j.finished.certificate)},
+                   {"refinement", j.finished.refine ? app::RefineToJson(*j.finished.refine)
+                                                    : nlohmann::json(nullptr)},
+                   {"total_s", j.total_s},
                    {"evaluations", j.result.evaluations},
                    {"wall_s", j.result.wall_s},
                    {"convergence", app::TraceToJson(Thin(j.result.trace))}});
   }
+  // Every figure is the certified one (the plan re-rolled out on the accuracy reference),
+  // except the search-model error beside it, which shows what the search believed.
   std::string table =
-      "| scenario | optimizer | median J | worst J | median error (m) | worst error (m) | median T "
-      "(s) | reached (J1 = J2 = 0, error < 1 m) | median wall (s) "
-      "|\n|---|---|---|---|---|---|---|---|---|\n";
+      "| scenario | optimizer | median T (s) | worst T (s) | median certified error (m) | "
+      "worst certified error (m) | certified (passed, no breach) | median search-model error (m) "
+      "| median wall (s) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const Scenario& sc : scenarios) {
     for (const auto& o : a.optimizers) {
-      std::vector<double> J, err, T, wall;
-      int reached = 0;
+      std::vector<double> T, err, serr, wall;
+      int passed = 0;
       for (const Job& j : jobs) {
         if (j.scenario != sc.name || j.optimizer != o) continue;
-        const Objective& b = j.result.best;
-        J.push_back(b.J);
-        err.push_back(b.formation_error_m);
-        T.push_back(b.T);
-        wall.push_back(j.result.wall_s);
-        reached += (b.feasible() && b.formation_error_m < 1.0) ? 1 : 0;
+        const Certificate& c = j.finished.certificate;
+        T.push_back(c.objective.T);
+        err.push_back(c.max_terminal_error_m);
+        serr.push_back(j.finished.search.formation_error_m);
+        wall.push_back(j.total_s);
+        passed += c.passed() ? 1 : 0;
       }
       char row[512];
       std::snprintf(
-          row, sizeof row, "| %s | %s | %.4g | %.4g | %.3g | %.3g | %.1f | %d / %zu | %.2f |\n",
-          sc.name.c_str(), o.c_str(), Median(J), *std::max_element(J.begin(), J.end()), Median(err),
-          *std::max_element(err.begin(), err.end()), Median(T), reached, J.size(), Median(wall));
+          row, sizeof row, "| %s | %s | %.2f | %.2f | %.3g | %.3g | %d / %zu | %.3g | %.2f |\n",
+          sc.name.c_str(), o.c_str(), Median(T), *std::max_element(T.begin(), T.end()), Median(err),
+          *std::max_element(err.begin(), err.end()), passed, T.size(), Median(serr), Median(wall));
       table += row;
     }
   }
-  std::printf("budget: %lld evaluations per run, %d seeds from %llu\n\n%s", a.evaluations, a.seeds,
-              static_cast<unsigned long long>(a.first_seed), table.c_str());
+  std::printf("budget: %lld evaluations per run, %d seeds from %llu, refinement %s\n\n%s",
+              a.evaluations, a.seeds, static_cast<unsigned long long>(a.first_seed),
+              a.refine.c_str(), table.c_str());
   const std::string dir = a.out;
   app::WriteJsonFile(dir + "/results.json", {{"evaluations", a.evaluations},
                                              {"seeds", a.seeds},
@@ -155,6 +171,10 @@ void AddCompareCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
   cmd->add_option("--progress", args->progress, "auto, always, never")->capture_default_str();
+  cmd->add_option("--refine", args->refine,
+                  "Refine every run's plan on the accurate model (every run is certified)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   cmd->callback([args] { RunCompare(*args); });
 }
 
