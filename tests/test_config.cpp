@@ -199,7 +199,7 @@ TEST(PresetFiles, TheSequentialPaperPresetDiffersFromThePaperPresetOnlyInTheAbcL
 TEST(PresetFiles, TheApiaryAndPaperPresetsHoldTheBuiltInParameters) {
   const OptimizerPreset apiary = LoadOptimizerPresetFile(kDir + "optimizers/apiary.yaml");
   EXPECT_EQ(apiary.default_optimizer, "best");
-  EXPECT_EQ(apiary.evaluations.value_or(-1), 540300);
+  EXPECT_EQ(apiary.evaluations.value_or(-1), 100000);
   const OptimizerPreset p = LoadOptimizerPresetFile(kDir + "optimizers/paper.yaml");
   const OptimizerSettings d;
   EXPECT_EQ(p.default_optimizer, "mabc");

@@ -5,7 +5,7 @@
 # Every key is required (docs/configuration.md).
 optimizer: best            # IPOP-CMA-ES with its default parameters (docs/results.md)
 budget:
-  evaluations: 540300      # the paper's budget (T_p = 600 cycles of the ABC) as an equal cost for all
+  evaluations: 100000      # split over --starts (4) global searches, each refined (docs/results.md)
 abc:                       # used by both `abc` (basic) and `mabc` (modified)
   food_sources: 300        # N_f
   onlookers: 600           # N_p onlooker trials per cycle (our reading of "bee colony N_p = 600")

@@ -23,12 +23,13 @@ struct CompareArgs {
   std::vector<std::string> optimizers{"mabc", "abc", "pso", "ga", "hpsoga", "cmaes", "best"};
   int seeds = 20;
   std::uint64_t first_seed = 1;
-  long long evaluations = 540000;
+  long long evaluations = 100000;
   int jobs = 0;
   double trim = -1;  // < 0: each optimiser's own initialisation
   std::string out = "out/compare";
   std::string progress = "auto";
   std::string refine = "on";
+  int starts = 4;
 };
 
 struct Job {
@@ -80,10 +81,12 @@ void RunCompare(const CompareArgs& a) {
     Job& job = jobs[j];
     const FormationProblem problem(LoadScenarioFile(job.scenario_file));
     SerialEvaluator ev;  // one run per core: parallel over runs, not within one
-    auto opt = MakeOptimizer(job.optimizer, preset.settings, problem, job.seed);
     const auto t0 = std::chrono::steady_clock::now();
-    job.result = Minimize(*opt, problem, ev, budget, job.seed);
-    job.finished = app::FinishPlan(problem, job.result, a.refine == "on");
+    const app::PipelineResult pr =
+        app::PlanWithStarts(problem, job.optimizer, preset.settings, ev, budget, job.seed, a.starts,
+                            a.refine == "on", 1);
+    job.result = pr.run;
+    job.finished = pr.plan;
     job.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return job.scenario + " " + job.optimizer + " seed " + std::to_string(job.seed);
   });
@@ -132,9 +135,10 @@ void RunCompare(const CompareArgs& a) {
       table += row;
     }
   }
-  std::printf("budget: %lld evaluations per run, %d seeds from %llu, refinement %s\n\n%s",
-              a.evaluations, a.seeds, static_cast<unsigned long long>(a.first_seed),
-              a.refine.c_str(), table.c_str());
+  std::printf(
+      "budget: %lld evaluations per run in %d start(s), %d seeds from %llu, refinement %s\n\n%s",
+      a.evaluations, a.starts, a.seeds, static_cast<unsigned long long>(a.first_seed),
+      a.refine.c_str(), table.c_str());
   const std::string dir = a.out;
   app::WriteJsonFile(dir + "/results.json", {{"evaluations", a.evaluations},
                                              {"seeds", a.seeds},
@@ -171,6 +175,11 @@ void AddCompareCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
   cmd->add_option("--progress", args->progress, "auto, always, never")->capture_default_str();
+  cmd->add_option("--starts", args->starts,
+                  "Global searches per run, each with budget / starts, each refined (as apiary "
+                  "plan)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   cmd->add_option("--refine", args->refine,
                   "Refine every run's plan on the accurate model (every run is certified)")
       ->check(CLI::IsMember({"on", "off"}))

@@ -34,23 +34,33 @@ void RunPlan(const PlanArgs& a) {
   const std::string name = a.run.ResolveOptimizer(preset);
   const int threads = a.run.ResolveThreads();
   auto evaluator = MakeEvaluator(threads);
-  auto opt = MakeOptimizer(name, preset.settings, problem, a.run.seed);
-
   app::ProgressBar bar(name, static_cast<double>(budget.amount), a.run.progress);
   const bool by_cycles = budget.kind == Budget::Kind::kCycles;
-  const RunResult r =
-      Minimize(*opt, problem, *evaluator, budget, a.run.seed, [&](const TracePoint& p) {
+  const int starts = a.run.starts;
+  const app::PipelineResult pr = app::PlanWithStarts(
+      problem, name, preset.settings, *evaluator, budget, a.run.seed, starts, a.refine == "on",
+      threads, [&](const TracePoint& p) {
         bar.Update(by_cycles ? p.cycle : static_cast<double>(p.evaluations),
                    "cycle " + std::to_string(p.cycle) + "  J " + Fmt("%.6g", p.best.J) + "  T " +
                        Fmt("%.1f", p.best.T) + " s");
       });
   bar.Finish();
-
-  const app::FinishedPlan f = app::FinishPlan(problem, r, a.refine == "on");
+  const app::FinishedPlan& f = pr.plan;
+  const RunResult& r = pr.run;
   const Objective& o = f.certificate.objective;
   std::printf("scenario %s (%d UAVs, D = %d), optimizer %s, seed %llu\n", scenario.name.c_str(),
               scenario.num_uavs(), problem.dimension(), name.c_str(),
               static_cast<unsigned long long>(a.run.seed));
+  std::string each;
+  for (int k = 0; k < starts; ++k) {
+    each +=
+        (k ? ", " : "") + Fmt("%.2f", pr.start_T_s[k]) + (pr.start_passed[k] ? "" : " (failed)");
+  }
+  std::printf(
+      "starts: %d global searches of %lld %s each; certified T per start: %s s; chose "
+      "start %d\n",
+      starts, std::max(1LL, budget.amount / starts), by_cycles ? "cycles" : "evaluations",
+      each.c_str(), pr.chosen + 1);
   std::printf("%s", app::DescribeFinishedPlan(scenario, f).c_str());
   std::printf("T = %.3f s   J = %.6g   J1 = %.6g   J2 = %.6g   J3 = %.6g   (certified)\n", o.T, o.J,
               o.J1, o.J2, o.J3);

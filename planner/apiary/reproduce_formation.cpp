@@ -12,6 +12,7 @@
 #include "apiary/app/result_json.hpp"
 #include "apiary/app/runs.hpp"
 #include "apiary/benchmark_functions.hpp"
+#include "apiary/certificate.hpp"
 #include "apiary/formation_problem.hpp"
 #include "commands.hpp"
 #include "reproduce.hpp"
@@ -103,6 +104,9 @@ struct Summary {
   double final_mean = 0, final_std = 0, final_median = 0, final_min = 0, final_max = 0;
   int feasible = 0, reached = 0;  // J1 = J2 = 0 in the model; and error < 1 m
   double median_error_m = 0, min_error_m = 0, median_T_s = 0;
+  // The same plans certified on the accuracy reference (apiary/certificate.hpp).
+  double median_certified_error_m = 0, min_certified_error_m = 0;
+  int certified = 0;  // passed: feasible on the reference, within the formation tolerance
   double evaluations = 0, wall_s = 0;
   std::size_t best_run = 0;  // index of the lowest final J (the lowest seed on a tie)
 };
@@ -145,6 +149,17 @@ Summary Summarise(const Series& s, int cycles) {
   out.final_max = *std::max_element(fin.begin(), fin.end());
   out.median_error_m = Median(err);
   out.min_error_m = *std::min_element(err.begin(), err.end());
+  if (!s.problem->scenario_file.empty()) {
+    const Scenario sc = LoadScenarioFile(s.problem->scenario_file);
+    std::vector<double> cerr;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Certificate c = Certify(sc, s.runs[k].best_x);
+      cerr.push_back(c.max_terminal_error_m);
+      out.certified += c.passed() ? 1 : 0;
+    }
+    out.median_certified_error_m = Median(cerr);
+    out.min_certified_error_m = *std::min_element(cerr.begin(), cerr.end());
+  }
   out.median_T_s = Median(T);
   out.evaluations = Mean(evals);
   out.wall_s = Mean(wall);
@@ -178,6 +193,9 @@ json SeriesToJson(const Series& s, const Summary& m, int cycles) {
             {"reached_runs", m.reached},
             {"runs", s.runs.size()},
             {"median_error_m", m.median_error_m},
+            {"median_certified_error_m", m.median_certified_error_m},
+            {"min_certified_error_m", m.min_certified_error_m},
+            {"certified", m.certified},
             {"min_error_m", m.min_error_m},
             {"median_T_s", m.median_T_s},
             {"evaluations_per_run", m.evaluations},
@@ -214,10 +232,11 @@ std::string Table(const Experiment& e, const std::vector<Series>& series,
   std::string t = "| algorithm | mean J @ " + std::to_string(c1) + " | mean J @ " +
                   std::to_string(c2) + " | mean J @ " + std::to_string(e.cycles) +
                   " (± std) | median J | best J | feasible (J1 = J2 = 0) | median error (m) | "
-                  "best error (m) | evaluations / run | wall (s) / run |";
+                  "best error (m) | median certified error (m) | best certified error (m) | "
+                  "certificate passed | evaluations / run | wall (s) / run |";
   t += mabc ? " first cycle with mean J <= mabc's final "
-              "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
-            : "\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+              "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+            : "\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < series.size(); ++i) {
     if (series[i].problem->name != problem) continue;
     const Summary& m = sums[i];
@@ -226,10 +245,13 @@ std::string Table(const Experiment& e, const std::vector<Series>& series,
          Fmt("%.2g", m.final_std) + " | " + Fmt("%.4g", m.final_median) + " | " +
          Fmt("%.4g", m.final_min) + " | ";
     if (series[i].problem->scenario_file.empty()) {
-      t += "n/a | n/a | n/a | ";  // a test function: no constraints, no formation
+      t += "n/a | n/a | n/a | n/a | n/a | n/a | ";  // a test function: no formation
     } else {
       t += std::to_string(m.feasible) + " / " + std::to_string(series[i].runs.size()) + " | " +
-           Fmt("%.4g", m.median_error_m) + " | " + Fmt("%.4g", m.min_error_m) + " | ";
+           Fmt("%.4g", m.median_error_m) + " | " + Fmt("%.4g", m.min_error_m) + " | " +
+           Fmt("%.4g", m.median_certified_error_m) + " | " + Fmt("%.4g", m.min_certified_error_m) +
+           " | " + std::to_string(m.certified) + " / " + std::to_string(series[i].runs.size()) +
+           " | ";
     }
     t += Fmt("%.0f", m.evaluations) + " | " + Fmt("%.2f", m.wall_s) + " |";
     if (mabc) {

@@ -1,8 +1,12 @@
 #include "apiary/app/finish_plan.hpp"
 
 #include <cstdio>
+#include <exception>
+#include <stdexcept>
+#include <thread>
 
 #include "apiary/app/result_json.hpp"
+#include "apiary/app/run_options.hpp"
 
 namespace apiary::app {
 
@@ -12,6 +16,10 @@ RefineSettings RefineSettingsFor(const Scenario& s) {
   r.polish_h_max_s = 0.5 * s.cptd.max_step_s;
   r.fine_check_tol_m = s.formation_tolerance_m;
   r.formation_tol_m = std::min(r.formation_tol_m, s.formation_tolerance_m);
+  // Abandon a repair that has stopped converging fast (measured in the scratch study: ~45%
+  // of the LM iterations, median V5 T 78.48 s against 78.35 s without).
+  r.fail_fast_ratio = 0.1;
+  r.fail_fast_after = 10;
   return r;
 }
 
@@ -25,6 +33,79 @@ FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, b
   }
   f.certificate = Certify(problem.scenario(), f.x);
   return f;
+}
+
+std::uint64_t StartSeed(std::uint64_t seed, int k) {
+  if (k == 0) return seed;
+  // SplitMix64 of (seed, k): starts of nearby seeds do not share streams.
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(k);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string& optimizer,
+                              const OptimizerSettings& settings, BatchEvaluator& evaluator,
+                              const Budget& budget, std::uint64_t seed, int starts, bool refine,
+                              int threads, const ProgressFn& progress) {
+  if (starts < 1) {
+    throw std::invalid_argument("starts = " + std::to_string(starts) + ": must be >= 1");
+  }
+  Budget share = budget;
+  share.amount = std::max(1LL, budget.amount / starts);
+  std::vector<RunResult> runs;
+  OptimizerSettings fitted = settings;
+  FitGaHorizon(fitted, share);  // the GA's mutation decays over its own start's budget
+  long long offset = 0;         // progress counts the evaluations of all starts so far
+  for (int k = 0; k < starts; ++k) {
+    auto opt = MakeOptimizer(optimizer, fitted, problem, StartSeed(seed, k));
+    ProgressFn each;
+    if (progress) {
+      each = [&](const TracePoint& p) {
+        TracePoint q = p;
+        q.evaluations += offset;
+        progress(q);
+      };
+    }
+    runs.push_back(Minimize(*opt, problem, evaluator, share, StartSeed(seed, k), each));
+    offset += runs.back().evaluations;
+  }
+  // Refine and certify every start; each result depends on its start only.
+  std::vector<FinishedPlan> done(starts);
+  const int n_threads = std::max(1, std::min(threads, starts));
+  std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(n_threads);
+  for (int t = 0; t < n_threads; ++t) {
+    pool.emplace_back([&, t] {
+      try {
+        for (int k = t; k < starts; k += n_threads) done[k] = FinishPlan(problem, runs[k], refine);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  for (auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  PipelineResult r;
+  for (int k = 0; k < starts; ++k) {
+    const Certificate& c = done[k].certificate;
+    r.start_T_s.push_back(c.objective.T);
+    r.start_passed.push_back(c.passed());
+    const Certificate& best = done[r.chosen].certificate;
+    const bool better = c.passed() != best.passed() ? c.passed() : c.objective.J < best.objective.J;
+    if (k > 0 && better) r.chosen = k;
+  }
+  r.plan = done[r.chosen];
+  r.run = runs[r.chosen];
+  r.run.evaluations = 0;
+  r.run.wall_s = 0;
+  for (const RunResult& run : runs) {
+    r.run.evaluations += run.evaluations;
+    r.run.wall_s += run.wall_s;
+  }
+  return r;
 }
 
 nlohmann::json CertificateToJson(const Scenario& s, const Certificate& c) {

@@ -8,9 +8,10 @@ namespace apiary::app {
 OptimizerPreset DefaultPreset() {
   OptimizerPreset p;
   p.default_optimizer = "best";  // config/optimizers/apiary.yaml
-  // The paper's budget in evaluations (600 cycles of 300 + 600 bees, plus the initial 300),
-  // so that optimisers whose cycles differ in cost get the same.
-  p.evaluations = 540300;
+  // 100,000 evaluations, split over the starts (RunOptions::starts), each start refined:
+  // the global search only has to find basins (docs/results.md, "Plans that fly"). The
+  // paper's budget is --evals 540300 (600 ABC cycles) or the paper preset.
+  p.evaluations = 100000;
   p.settings.hpsoga.pso = p.settings.pso;
   p.settings.hpsoga.ga = p.settings.ga;
   return p;
@@ -46,6 +47,11 @@ void RunOptions::Register(CLI::App& cmd) {
   auto* e = cmd.add_option("--evals", evaluations, "Budget in evaluations")
                 ->check(CLI::Range(1LL, 100000000000LL));
   c->excludes(e);
+  cmd.add_option("--starts", starts,
+                 "Global searches, each with an equal share of the budget and its own seed, each "
+                 "refined; the plan is the best certified one (1: one search, the whole budget)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   cmd.add_option("--threads", threads, "Evaluation threads (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();

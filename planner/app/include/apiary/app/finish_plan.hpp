@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -29,6 +30,26 @@ RefineSettings RefineSettingsFor(const Scenario& s);
 
 // Refines (if `refine`) and certifies the search's best plan. Deterministic.
 FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine);
+
+// The plan pipeline: `starts` global searches, each with an equal share of the budget
+// (budget / starts, evaluations or cycles, at least 1) and its own seed (StartSeed), each
+// start's best refined and certified (the refinements run on up to `threads` threads, one
+// start each); the plan is the start that passed its certificate with the least T (a tie:
+// the lower start). Several short searches give the local stage several basins to descend;
+// measured in docs/results.md. Same seed, same plan, whatever `threads` and the evaluator.
+struct PipelineResult {
+  FinishedPlan plan;              // the chosen start's
+  RunResult run;                  // the chosen start's search, with evaluations and wall summed
+  int chosen = 0;                 // its index
+  std::vector<double> start_T_s;  // every start's certified T
+  std::vector<bool> start_passed;
+};
+PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string& optimizer,
+                              const OptimizerSettings& settings, BatchEvaluator& evaluator,
+                              const Budget& budget, std::uint64_t seed, int starts, bool refine,
+                              int threads, const ProgressFn& progress = {});
+// The seed of start k (k = 0: `seed` itself, so one start is the plain run).
+std::uint64_t StartSeed(std::uint64_t seed, int k);
 
 nlohmann::json CertificateToJson(const Scenario& s, const Certificate& c);
 nlohmann::json RefineToJson(const RefineResult& r);

@@ -19,6 +19,7 @@ struct RunOptions {
   std::uint64_t seed = 1;
   std::optional<long long> cycles, evaluations;
   int threads = 0;  // 0: all cores
+  int starts = 4;   // global searches, each with budget / starts, each refined (finish_plan.hpp)
   std::string progress = "auto";
   std::string kernel = "auto";  // evaluation kernel: auto, scalar, sse2, avx2, avx512
 
