@@ -261,22 +261,26 @@ class Planner::Impl {
                  static_cast<unsigned long long>(seed), farm_->ready_workers());
     const auto t0 = Clock::now();
     auto last_status = t0 - 1s;
-    RunResult r;
+    // Global searches through the farm, then each start refined (on this host's cores: the
+    // workers are idle by then) and certified; the plan is the best certified start.
+    app::PipelineResult pr;
     try {
-      r = Minimize(*opt, *problem, *farm_, budget, seed, [&](const TracePoint& p) {
-        const auto now = Clock::now();
-        if (now - last_status < 100ms) return;
-        last_status = now;
-        const double el = std::chrono::duration<double>(now - t0).count();
-        Status(kOptimising, "optimising", nullptr, p.cycle, p.evaluations, &p.best,
-               el > 0 ? static_cast<double>(p.evaluations) / el : 0);
-      });
+      pr = app::PlanWithStarts(
+          *problem, optimizer, preset.settings, *farm_, budget, seed, o_.run.starts, o_.refine,
+          static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
+          [&](const TracePoint& p) {
+            const auto now = Clock::now();
+            if (now - last_status < 100ms) return;
+            last_status = now;
+            const double el = std::chrono::duration<double>(now - t0).count();
+            Status(kOptimising, "optimising", nullptr, p.cycle, p.evaluations, &p.best,
+                   el > 0 ? static_cast<double>(p.evaluations) / el : 0);
+          });
     } catch (const std::exception& e) {
       return Fail(e.what());
     }
-    // The plan is true only on the accurate model: refine, then certify (app/finish_plan.hpp).
-    Status(kOptimising, "refining the plan on the accurate model", &r, 0, 0, nullptr, 0);
-    const app::FinishedPlan fin = app::FinishPlan(*problem, r, o_.refine);
+    RunResult r = pr.run;
+    const app::FinishedPlan& fin = pr.plan;
     const Certificate& cert = fin.certificate;
     const Eigen::VectorXd& x = fin.x;
     const Trajectory predicted = problem->Simulate(x, ReferenceSteps(s, problem->Decode(x).dt_p_s));

@@ -330,7 +330,9 @@ class Stage {
 
   // Projected LM at fixed dt on z in [0,1]^nu. On return z holds the last accepted point;
   // tangent (if converged) dz/dT of the minimum-norm continuation at it.
-  bool Repair(Eigen::VectorXd& z, double dt, int max_iter, Eigen::VectorXd* tangent) {
+  // fail_fast: may give up early (continuation tries only; never the start or the polish).
+  bool Repair(Eigen::VectorXd& z, double dt, int max_iter, Eigen::VectorXd* tangent,
+              bool fail_fast = true) {
     Eigen::VectorXd x = ToX(z, dt);
     System S = Build(sc_, L_, lim_, x, true, traj_);
     if (!S.ok) return false;
@@ -345,7 +347,7 @@ class Stage {
       if (it >= max_iter || lm_total_ >= st_.max_lm_total) return false;
       // Fail fast: linear (creeping) convergence is the signature of a fold ahead.
       hist.push_back(cost);
-      if (st_.fail_fast_ratio > 0 && it >= st_.fail_fast_after &&
+      if (fail_fast && st_.fail_fast_ratio > 0 && it >= st_.fail_fast_after &&
           cost > st_.fail_fast_ratio * hist[it - 3])
         return false;
       Eigen::MatrixXd Jz = S.J.leftCols(nu_) * rg_.asDiagonal();
@@ -599,7 +601,7 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
   stage.ClipControls(x0c);
   Eigen::VectorXd z = stage.ToZ(x0c);
   Eigen::VectorXd tan;
-  if (!stage.Repair(z, dt0, st.max_lm_start_repair, &tan)) {
+  if (!stage.Repair(z, dt0, st.max_lm_start_repair, &tan, false)) {
     res.lm_iterations = stage.lm_total();
     res.status = "start_repair_failed;kept_start";
     res.wall_s = wall();
@@ -719,7 +721,7 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
     if (Lf.k > L.k) {
       Stage sf(sc, st, Lf);
       Eigen::VectorXd zf = path.back().second;
-      const bool ok = sf.Repair(zf, dt, st.polish_lm_iterations, nullptr);
+      const bool ok = sf.Repair(zf, dt, st.polish_lm_iterations, nullptr, false);
       res.lm_iterations += sf.lm_total();
       if (ok) {
         const Eigen::VectorXd x = sf.ToX(zf, dt);

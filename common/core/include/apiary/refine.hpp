@@ -39,7 +39,8 @@ struct RefineSettings {
   int max_lm_per_repair = 25;     // LM iterations (Jacobians) per repair
   int max_lm_start_repair = 200;  // ... for the repair of the start at its own T
   int max_lm_total = 3000;
-  // Fail fast (0: off): a repair is abandoned at iteration >= fail_fast_after when its cost
+  // Fail fast (0: off): a continuation try (never the start's repair or the polish) is
+  // abandoned at iteration >= fail_fast_after when its cost
   // 0.5 |r|^2 fell by less than 1/fail_fast_ratio over the last 3 iterations.
   double fail_fast_ratio = 0;
   int fail_fast_after = 6;    // LM iterations over the whole stage
