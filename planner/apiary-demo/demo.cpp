@@ -67,8 +67,8 @@ void DemoOutcome::Print(std::FILE* f) const {
   if (done) {
     std::fprintf(
         f,
-        "plan: T = %.3f s, J = %.6g (J1 = %.6g, J2 = %.6g, J3 = %.6g), planner's formation error "
-        "%.1f m\n",
+        "plan: T = %.3f s, J = %.6g (J1 = %.6g, J2 = %.6g, J3 = %.6g), certified formation error "
+        "%.4g m\n",
         done->best_t_s(), done->best_j(), done->best_j1(), done->best_j2(), done->best_j3(),
         done->formation_error_m());
     std::fprintf(
