@@ -30,6 +30,21 @@ a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
 assert a["decision_vector"] == b["decision_vector"]
 PY
 
+# The refinement too: two starts refined on 2 threads (in parallel) and on 1 (in turn).
+for t in 1 2; do
+  "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --evals 20000 --starts 2 --seed 4 \
+    --threads $t --progress never --output "$tmp/refined$t.json" > "$tmp/refined$t.txt"
+done
+grep -q "refinement: improved" "$tmp/refined1.txt" || { cat "$tmp/refined1.txt"; fail "no refinement"; }
+grep -q "PASSED" "$tmp/refined1.txt" || { cat "$tmp/refined1.txt"; fail "certificate did not pass"; }
+/usr/bin/python3 - "$tmp/refined1.json" "$tmp/refined2.json" <<'PY'
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+assert a["decision_vector"] == b["decision_vector"], "refined plans differ between 1 and 2 threads"
+assert a["certificate"] == b["certificate"]
+print("refined plan identical for 1 and 2 threads: T =", a["objective"]["T"])
+PY
+
 expect_error() {  # expect_error "message part" cmd...
   local want=$1; shift
   if "$@" > "$tmp/out" 2> "$tmp/err"; then fail "expected failure: $*"; fi

@@ -37,7 +37,7 @@ stop_all() {
 }
 plan() {  # plan OUT WORKERS [extra planner args]
   local out=$1 workers=$2; shift 2
-  timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals "${evals:-20000}" --seed 3 \
+  timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals "${evals:-20000}" --starts 1 --seed 3 \
     --threads 1 --progress never --min-workers "$workers" --worker-wait-s 15 --output "$out" "$@" \
     > "$tmp/planner.out" 2> "$tmp/planner.log" || fail "planner exited with $?"
   cat "$tmp/planner.out" >> "$tmp/planner.log"
@@ -48,7 +48,7 @@ core() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); p
 case $case in
   demo)
     timeout 300 "$bin/apiary-demo" --domain "$domain" --logs "$tmp/demo-logs" --output "$tmp/plan.json" \
-      --planner-arg=--evals=20000 --timeout-s 200 > "$tmp/demo.log" 2>&1 || fail "demo exited with $?"
+      --planner-arg=--evals=20000 --planner-arg=--starts=1 --timeout-s 200 > "$tmp/demo.log" 2>&1 || fail "demo exited with $?"
     grep -q "breaches seen by the agents: 0; agents arrived: 5 of 5" "$tmp/demo.log" || fail "summary"
     grep -q "demo: OK" "$tmp/demo.log" || fail "demo not OK"
     cat "$tmp/demo.log" | tail -n 12
@@ -68,7 +68,7 @@ case $case in
     # A long enough run (60,000 evaluations) that the kill lands mid-run.
     start_workers 3; start_agents 1 2 3 4 5; evals=60000 plan "$tmp/ref.json" 3; stop_all
     start_workers 3; start_agents 1 2 3 4 5
-    ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 60000 --seed 3 \
+    ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 60000 --starts 1 --seed 3 \
         --threads 1 --progress never --min-workers 3 --worker-wait-s 15 --output "$tmp/killed.json" \
         > "$tmp/planner.out" 2> "$tmp/planner.log"; echo $? > "$tmp/planner.rc" ) &
     planner_job=$!
@@ -116,7 +116,7 @@ case $case in
   request)
     start_agents 1 2 3 4 5
     start_workers 1
-    "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --progress never --threads 1 \
+    "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --starts 1 --progress never --threads 1 \
       > "$tmp/planner.out" 2> "$tmp/planner.log" &
     pids+=($!)
     # A ground station asks for a line abreast instead of the scenario's V.
