@@ -15,8 +15,18 @@ if [ ${#need[@]} -gt 0 ]; then
 fi
 base=${APIARY_BASE_CACHE:-/var/cache/apiary/bookworm-minbase.tgz}
 if [ ! -s "$base" ]; then
-  mirror=$(awk '/^URIs:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources 2>/dev/null || true)
-  mirror=${mirror:-http://deb.debian.org/debian}
+  # The mirror comes from this machine's own apt sources (deb822 or one-line format); there
+  # is no built-in fallback.
+  mirror=$(awk '/^URIs:/ {print $2; exit}' /etc/apt/sources.list.d/*.sources 2>/dev/null || true)
+  if [ -z "$mirror" ]; then
+    mirror=$(awk '$1 == "deb" {for (i = 2; i <= NF; i++) if ($i ~ /^[a-z]+:\/\//) {print $i; exit}}' \
+      /etc/apt/sources.list /etc/apt/sources.list.d/*.list 2>/dev/null | head -n 1 || true)
+  fi
+  if [ -z "$mirror" ]; then
+    echo "smoke: error: no Debian mirror in this machine's apt sources (/etc/apt/sources.list*);" \
+      "add one, or set APIARY_BASE_CACHE to a prebuilt bookworm minbase tarball" >&2
+    exit 1
+  fi
   root=$(mktemp -d)
   echo "smoke: debootstrap bookworm from $mirror (a few minutes)"
   debootstrap --variant=minbase bookworm "$root" "$mirror" > /tmp/apiary-debootstrap.log 2>&1
