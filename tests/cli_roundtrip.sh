@@ -56,6 +56,27 @@ expect_error "--cycles" "$apiary" plan --scenario "$src/config/scenarios/paper_v
 sed 's/segments: 5 /segments: 0 /' "$src/config/scenarios/paper_v5.yaml" > "$tmp/bad.yaml"
 expect_error "bad.yaml:58: cptd.segments = 0: must lie in [1, 10000]" \
   "$apiary" plan --scenario "$tmp/bad.yaml"
+# --output is checked before the run and never replaces what it must not.
+v5="$src/config/scenarios/paper_v5.yaml"
+expect_error "--output = '/dev/null': is not a regular file" \
+  "$apiary" plan --scenario "$v5" --cycles 1 --output /dev/null
+expect_error "is a directory: must name a file" "$apiary" plan --scenario "$v5" --cycles 1 --output "$tmp"
+ln -s "$tmp/plan.json" "$tmp/link.json"
+expect_error "is a symbolic link" "$apiary" plan --scenario "$v5" --cycles 1 --output "$tmp/link.json"
+cp "$v5" "$tmp/v5copy.yaml"
+expect_error "is the input file" "$apiary" plan --scenario "$tmp/v5copy.yaml" --cycles 1 --output "$tmp/v5copy.yaml"
+cmp -s "$v5" "$tmp/v5copy.yaml" || fail "the scenario file was changed"
+expect_error "does not exist" "$apiary" plan --scenario "$v5" --cycles 1 --output "$tmp/no/such/dir/p.json"
+ls "$tmp" | grep -q 'XXXXXX\|\.tmp' && fail "a temporary file was left behind"
+# Threads that cannot be created: a clear error, no hang, no crash.
+if ( ulimit -v 2000000; timeout 60 "$apiary" plan --scenario "$v5" --cycles 1 --threads 1024 \
+       > "$tmp/out" 2> "$tmp/err" ); then
+  echo "note: 1024 threads could be created under ulimit -v 2000000 here; check skipped"
+else
+  rc=$?
+  [ "$rc" -eq 1 ] || { cat "$tmp/err"; fail "--threads 1024 under ulimit -v: exit $rc (want 1)"; }
+  grep -q "could start only" "$tmp/err" || { cat "$tmp/err"; fail "no clear thread error"; }
+fi
 /usr/bin/python3 -c "import json; json.dump({'decision_vector': [1.0]*10}, open('$tmp/short.json','w'))"
 expect_error "decision_vector has 10 values" \
   "$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" --candidate "$tmp/short.json"

@@ -90,6 +90,8 @@ class Planner::Impl {
   // Once: plan the scenario file's target and return 0 on success. Serve: also answer requests.
   int Run(const std::atomic<bool>& stop) {
     stop_ = &stop;
+    // A bad --output fails now, not after the first plan.
+    if (!o_.output.empty()) app::CheckOutputPath(o_.output, {o_.scenario, o_.run.preset});
     if (!o_.serve)
       return Job(base_, o_.run.seed, o_.run.ResolveOptimizer(Preset()), std::nullopt) ? 0 : 1;
     Status(kIdle, "serving: waiting for a formation request on " + std::string(kRequestTopic));

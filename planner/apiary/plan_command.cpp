@@ -26,6 +26,8 @@ struct PlanArgs {
 };
 
 void RunPlan(const PlanArgs& a) {
+  // A bad --output fails now, not after the run.
+  if (!a.output.empty()) app::CheckOutputPath(a.output, {a.scenario, a.run.preset});
   const Scenario scenario = LoadScenarioFile(a.scenario);
   const FormationProblem problem(scenario, a.run.ResolveKernel());
   OptimizerPreset preset = a.run.ResolvePreset();

@@ -17,7 +17,22 @@ ThreadPoolEvaluator::ThreadPoolEvaluator(int threads) {
   if (threads < 1) {
     throw std::invalid_argument("threads = " + std::to_string(threads) + ": must be >= 1");
   }
-  for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
+  try {
+    for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
+  } catch (const std::exception& e) {
+    // The destructor will not run for a constructor that throws: stop and join the threads
+    // that did start here, then report (a thread left joinable would terminate the process).
+    const std::size_t started = workers_.size() + 1;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    start_cv_.notify_all();
+    for (auto& t : workers_) t.join();
+    workers_.clear();
+    throw std::runtime_error("threads = " + std::to_string(threads) + ": could start only " +
+                             std::to_string(started) + " (" + e.what() + "); use fewer --threads");
+  }
 }
 
 ThreadPoolEvaluator::~ThreadPoolEvaluator() {

@@ -1,5 +1,8 @@
 #include "apiary/app/result_json.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "apiary/app/finish_plan.hpp"
 
 #include <cmath>
@@ -162,17 +165,55 @@ Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& probl
   return DecisionVectorFromJson(doc, problem, path);
 }
 
-void WriteJsonFile(const std::string& path, const json& doc) {
-  // Write to a temporary file and rename, so that a failed write never leaves half a file.
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(path + ": cannot write the file");
-    out << doc.dump(1) << "\n";
-    if (!out) throw std::runtime_error(path + ": write failed");
+void CheckOutputPath(const std::string& path, const std::vector<std::string>& inputs) {
+  auto fail = [&](const std::string& rule) {
+    throw std::runtime_error("--output = '" + path + "': " + rule);
+  };
+  if (path.empty()) fail("must name a file");
+  struct stat st {};
+  if (lstat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) fail("is a directory: must name a file");
+    if (S_ISLNK(st.st_mode)) fail("is a symbolic link: name the file itself");
+    if (!S_ISREG(st.st_mode)) fail("is not a regular file (a device, pipe or socket): refused");
+    for (const std::string& in : inputs) {
+      struct stat si {};
+      if (stat(in.c_str(), &si) == 0 && si.st_dev == st.st_dev && si.st_ino == st.st_ino) {
+        fail("is the input file '" + in + "': would overwrite it");
+      }
+    }
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw std::runtime_error(path + ": cannot rename " + tmp + " into place");
+  const auto slash = path.find_last_of('/');
+  const std::string dir =
+      slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  struct stat sd {};
+  if (stat(dir.c_str(), &sd) != 0 || !S_ISDIR(sd.st_mode)) {
+    fail("its directory '" + dir + "' does not exist");
+  }
+  if (access(dir.c_str(), W_OK) != 0) fail("its directory '" + dir + "' is not writable");
+}
+
+void WriteJsonFile(const std::string& path, const json& doc) {
+  CheckOutputPath(path);
+  // A fresh temporary beside the target, then a rename: a failed write never leaves half a
+  // file, and the temporary is removed on every failure.
+  std::string tmpl = path + ".XXXXXX";
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  const int fd = mkstemp(name.data());
+  if (fd < 0) throw std::runtime_error("--output = '" + path + "': cannot create a file beside it");
+  const std::string tmp(name.data());
+  const std::string text = doc.dump(1) + "\n";
+  bool ok = true;
+  for (std::size_t done = 0; ok && done < text.size();) {
+    const ssize_t n = write(fd, text.data() + done, text.size() - done);
+    ok = n > 0;
+    if (ok) done += static_cast<std::size_t>(n);
+  }
+  ok = fchmod(fd, 0644) == 0 && ok;
+  ok = close(fd) == 0 && ok;
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("--output = '" + path + "': write failed");
   }
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -36,6 +37,12 @@ Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& probl
 Eigen::VectorXd DecisionVectorFromJson(const nlohmann::json& doc, const Problem& problem,
                                        const std::string& source);
 
+// Checks, before any work, that `path` can take an output file: its directory exists and is
+// writable; it is not a directory, a device, a symlink or another non-regular file; and it is
+// none of `inputs` (the files the run reads). Throws std::runtime_error naming the rule.
+void CheckOutputPath(const std::string& path, const std::vector<std::string>& inputs = {});
+// Writes via a fresh temporary file in the same directory and a rename, so that a failed
+// write never leaves half a file or a temporary behind; the same checks as CheckOutputPath.
 void WriteJsonFile(const std::string& path, const nlohmann::json& doc);
 
 }  // namespace apiary::app
