@@ -252,12 +252,7 @@ class Planner::Impl {
     OptimizerPreset preset = Preset();
     const Budget budget = budget_override.value_or(o_.run.ResolveBudget(preset));
     app::FitGaHorizon(preset.settings, budget);
-    std::unique_ptr<Optimizer> opt;
-    try {
-      opt = MakeOptimizer(optimizer, preset.settings, *problem, seed);
-    } catch (const std::exception& e) {
-      return Fail(e.what());
-    }
+    // A bad optimiser name or setting fails the job from PlanWithStarts (MakeOptimizer).
     std::fprintf(stderr, "planner: job %u: %s on %s (D = %d), seed %llu, %d worker(s) ready\n",
                  job_id_, optimizer.c_str(), s.name.c_str(), problem->dimension(),
                  static_cast<unsigned long long>(seed), farm_->ready_workers());

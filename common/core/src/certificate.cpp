@@ -7,6 +7,7 @@
 
 #include "apiary/dynamics.hpp"
 #include "apiary/formation_problem.hpp"
+#include "rollout.hpp"
 
 namespace apiary {
 
@@ -65,9 +66,9 @@ Certificate Certify(const Scenario& s, const Eigen::VectorXd& x) {
     if (!(x[j] >= shape.lower()[j] && x[j] <= shape.upper()[j])) c.controls_in_bounds = false;
   }
   // The objective on the reference grid, by the same rollout the search uses.
-  Scenario fine = s;
-  fine.cptd.substeps = k;
-  c.objective = FormationProblem(fine, Kernel::kScalar).Evaluate(x.data());
+  // (The rollout directly: a reference grid may have more steps per segment than a
+  // scenario's search grid is allowed, cptd.substeps <= 100000.)
+  detail::Rollout<detail::ScalarLanes>(s, x.data(), 1, &c.objective, k);
   c.in_model = c.objective.in_model;
 
   const Airframe& a = s.airframe;
