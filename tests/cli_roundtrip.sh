@@ -80,6 +80,17 @@ fi
 /usr/bin/python3 -c "import json; json.dump({'decision_vector': [1.0]*10}, open('$tmp/short.json','w'))"
 expect_error "decision_vector has 10 values" \
   "$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" --candidate "$tmp/short.json"
+# A plan file with a duplicate key, or a number that overflows: named, not echoed.
+printf '{"decision_vector":[1],"decision_vector":[2]}' > "$tmp/dup.json"
+expect_error "dup.json: key 'decision_vector' appears twice" \
+  "$apiary" evaluate --scenario "$v5" --candidate "$tmp/dup.json"
+/usr/bin/python3 -c "open('$tmp/ovf.json','w').write('{\"decision_vector\":[1' + '0'*1000000 + 'e99999]}')"
+expect_error "ovf.json: not valid JSON: number overflow" \
+  "$apiary" evaluate --scenario "$v5" --candidate "$tmp/ovf.json"
+[ "$(wc -c < "$tmp/err")" -lt 400 ] || fail "the overflow error echoes the input ($(wc -c < "$tmp/err") bytes)"
+# YAML nested too deep: a reason, not "bad file".
+/usr/bin/python3 -c "open('$tmp/deep.yaml','w').write('a: ' + '['*5000 + ']'*5000 + chr(10))"
+expect_error "deep.yaml:1: not valid YAML: nested 500 levels deep" "$apiary" plan --scenario "$tmp/deep.yaml"
 "$apiary" functions --function ackley --optimizer abc --dim 5 --cycles 20 > "$tmp/f.txt"
 grep -q "abc on ackley" "$tmp/f.txt" || fail "functions printed no summary"
 for sub in plan evaluate functions bench; do "$apiary" $sub --help > /dev/null; done

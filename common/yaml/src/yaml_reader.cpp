@@ -1,5 +1,6 @@
 #include "yaml_reader.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <algorithm>
 #include <cmath>
 
@@ -42,6 +43,11 @@ YAML::Node ParseYaml(const std::string& text, const SourceMap& source) {
     YAML::Node root = YAML::Load(text);
     if (!root.IsMap()) source.Fail(1, "the document must be a mapping of keys to values");
     return root;
+  } catch (const YAML::DeepRecursion& e) {
+    source.Fail(e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                "not valid YAML: nested " + std::to_string(e.depth()) +
+                    " levels deep: a scenario or preset needs a few levels, and the parser stops "
+                    "at that depth");
   } catch (const YAML::Exception& e) {
     source.Fail(e.mark.line >= 0 ? e.mark.line + 1 : 0, "not valid YAML: " + e.msg);
   }

@@ -5,6 +5,7 @@
 
 #include "apiary/app/finish_plan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -153,16 +154,92 @@ Eigen::VectorXd DecisionVectorFromJson(const json& doc, const Problem& problem,
   return x;
 }
 
-Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& problem) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the file");
+namespace {
+
+// A parse error's message without the literal it quotes (a 1 MB number stays out of it).
+std::string ShortParseMessage(const json::exception& e) {
+  std::string m = e.what();
+  if (const auto p = m.find("] "); p != std::string::npos) m = m.substr(p + 2);
+  const auto open = m.find('\'');
+  const auto close = m.rfind('\'');
+  if (open != std::string::npos && close > open + 40) {
+    m = m.substr(0, open + 33) + "...'" + m.substr(close + 1);
+  }
+  return m;
+}
+
+}  // namespace
+
+json ParsePlanJson(const std::string& text, const std::string& source) {
+  // Duplicate keys are refused (which one would win is the parser's choice, and a plan
+  // edited by hand must not be read differently from how it reads), and so is nesting
+  // deeper than any plan file has.
+  constexpr int kMaxDepth = 64;
+  std::vector<std::vector<std::string>> keys;
+  std::string problem;
+  auto callback = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (!problem.empty()) return false;
+    if (depth > kMaxDepth) {
+      problem = "nested deeper than " + std::to_string(kMaxDepth) + " levels: not a plan file";
+      return false;
+    }
+    switch (event) {
+      case json::parse_event_t::object_start:
+        keys.emplace_back();
+        break;
+      case json::parse_event_t::object_end:
+        if (!keys.empty()) keys.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        const std::string k = parsed.get<std::string>();
+        if (!keys.empty()) {
+          auto& seen = keys.back();
+          if (std::find(seen.begin(), seen.end(), k) != seen.end()) {
+            problem = "key '" + (k.size() > 64 ? k.substr(0, 64) + "..." : k) +
+                      "' appears twice in one object: each key must appear once";
+            return false;
+          }
+          seen.push_back(k);
+        }
+        break;
+      }
+      default:
+        break;
+    }
+    return true;
+  };
   json doc;
   try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    doc = json::parse(text, callback);
+  } catch (const json::exception& e) {
+    // parse_error for syntax, out_of_range for a number that overflows a double.
+    if (!problem.empty()) throw std::runtime_error(source + ": " + problem);
+    throw std::runtime_error(source + ": not valid JSON: " + ShortParseMessage(e));
   }
-  return DecisionVectorFromJson(doc, problem, path);
+  if (!problem.empty()) throw std::runtime_error(source + ": " + problem);
+  return doc;
+}
+
+Eigen::VectorXd ParseDecisionVector(const std::string& text, const std::string& source,
+                                    const Problem& problem) {
+  return DecisionVectorFromJson(ParsePlanJson(text, source), problem, source);
+}
+
+Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& problem) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open the file");
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<long long>(in.tellg());
+  constexpr long long kMaxBytes = 1LL << 30;
+  if (size < 0) throw std::runtime_error(path + ": cannot read the file");
+  if (size > kMaxBytes) {
+    throw std::runtime_error(path + ": " + std::to_string(size) +
+                             " bytes: a plan file must be at most 1 GiB");
+  }
+  in.seekg(0);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in.read(text.data(), size)) throw std::runtime_error(path + ": cannot read the file");
+  return ParseDecisionVector(text, path, problem);
 }
 
 void CheckOutputPath(const std::string& path, const std::vector<std::string>& inputs) {

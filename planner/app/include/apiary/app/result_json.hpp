@@ -34,6 +34,12 @@ nlohmann::json PlanToJson(const FormationProblem& problem, const RunResult& run,
 // length, every value a finite number inside its bound. Throws std::runtime_error with
 // the file, the index, the value and the rule.
 Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& problem);
+// The same from the file's text; `source` names it in errors.
+Eigen::VectorXd ParseDecisionVector(const std::string& text, const std::string& source,
+                                    const Problem& problem);
+// Parses a plan file's JSON: duplicate keys and nesting deeper than 64 levels are refused;
+// errors name `source` and never echo more than a few dozen characters of the input.
+nlohmann::json ParsePlanJson(const std::string& text, const std::string& source);
 Eigen::VectorXd DecisionVectorFromJson(const nlohmann::json& doc, const Problem& problem,
                                        const std::string& source);
 
