@@ -1,6 +1,8 @@
 #include "agent.hpp"
 
 #include "apiary/certificate.hpp"
+#include "apiary/dds/binding.hpp"
+#include "apiary/dds/cli.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -34,7 +36,7 @@ class Agent::Impl {
   Impl(const AgentOptions& o, const Scenario& s)
       : o_(o),
         s_(s),
-        node_({o.domain, ParseNetwork(o.network), o.qos, "agent-" + std::to_string(o.uav)}) {
+        node_({o.domain, ParseNetwork(o.network), o.qos, AgentIdentity(o.uav), o.security}) {
     for (int i = 0; i < s_.num_uavs(); ++i) {
       if (s_.uavs[i].id == o_.uav) index_ = i;
     }
@@ -63,7 +65,7 @@ class Agent::Impl {
         std::fprintf(stderr, "agent %d: --max-wall-s reached\n", o_.uav);
         return 2;
       }
-      while (auto p = plans_.TryPop()) OnPlan(*p);
+      while (auto p = plans_.TryPopReceived()) OnPlan(p->data, p->writer.guidPrefix);
       if (flight_) {
         Fly();
         if (arrived_ && reported_arrival_ && o_.exit_after_arrival) {
@@ -109,8 +111,10 @@ class Agent::Impl {
     report_writer_->write(&r);
   }
 
-  void OnPlan(const msg::ControlPlan_& p) {
-    std::string why = CheckPlan(p, s_, o_.uav);
+  void OnPlan(const msg::ControlPlan_& p, const eprosima::fastrtps::rtps::GuidPrefix_t& from) {
+    std::string why = planner_.Check(0, from, o_.planner);
+    if (!why.empty()) why = "plan " + std::to_string(p.plan_id()) + ": " + why + " (--planner)";
+    if (why.empty()) why = CheckPlan(p, s_, o_.uav);
     std::unique_ptr<agent::Flight> f;
     if (why.empty()) {
       std::vector<Control> controls;
@@ -149,7 +153,17 @@ class Agent::Impl {
 
   void DrainOthers() {
     for (auto& q : others_) {
-      while (auto m = q->TryPop()) OnOther(*m);
+      while (auto m = q->TryPopReceived()) {
+        const int id = static_cast<int>(m->data.uav_id());
+        if (const std::string why = senders_.Check(id, m->writer.guidPrefix, AgentIdentity(id));
+            !why.empty()) {
+          ++rejected_;
+          std::fprintf(stderr, "agent %d: rejected a state for UAV %d: %s\n", o_.uav, id,
+                       why.c_str());
+          continue;
+        }
+        OnOther(m->data);
+      }
     }
   }
 
@@ -231,6 +245,8 @@ class Agent::Impl {
   SampleQueue<msg::ControlPlan_> plans_;
   std::vector<std::unique_ptr<SampleQueue<msg::UavState_>>> others_;
   Node node_;
+  SenderBinding planner_{node_};  // key 0: the planner this agent flies for
+  SenderBinding senders_{node_};  // by UAV id: the agent publishing its state
   int index_ = -1;
   UavState held_;
   double sim_time_ = 0;
@@ -260,8 +276,11 @@ void RegisterAgentOptions(CLI::App& app, AgentOptions& o) {
   app.add_option("--domain", o.domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  app.add_option("--network", o.network, "loopback or default")->capture_default_str();
-  app.add_option("--qos", o.qos, "QoS profiles XML (default: config/dds/apiary_qos.xml)");
+  apiary::dds::AddConnectionOptions(app, o.network, o.qos, o.security);
+  app.add_option("--planner", o.planner,
+                 "The planner to fly for: its participant name, or with --security its "
+                 "certificate CN")
+      ->capture_default_str();
   app.add_option("--rate-hz", o.rate_hz, "State samples per simulated second while flying")
       ->check(CLI::Range(0.01, 1000.0))
       ->capture_default_str();

@@ -23,10 +23,14 @@ struct AgentOptions {
   int uav = 0;
   int domain = 0;
   std::string network = "loopback", qos;
+  std::string security;       // identity directory (docs/security.md); empty: plain mode
   double rate_hz = 2.0;       // state samples per simulated second while flying
   double hold_rate_hz = 5.0;  // state samples per wall second while holding
   bool exit_after_arrival = false;
   double max_wall_s = 0;  // 0: run until stopped
+  // The planner this agent flies for: its participant name, and with security on its
+  // certificate's CN. Plans from any other participant are refused and reported.
+  std::string planner = "planner";
 };
 
 // Registers every option of apiary-agent on `app`, bound to `o`.

@@ -36,7 +36,8 @@ target_link_libraries(apiary-planner PRIVATE apiary_planner_role apiary_process 
 add_library(apiary_demo_role apiary-demo/demo.cpp)
 target_include_directories(apiary_demo_role PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apiary-demo)
 target_link_libraries(apiary_demo_role PUBLIC apiary_dds apiary_app apiary_process PRIVATE apiary_warnings)
-target_compile_definitions(apiary_demo_role PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_compile_definitions(apiary_demo_role PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+                                                   APIARY_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 add_executable(apiary-demo apiary-demo/main.cpp)
 target_link_libraries(apiary-demo PRIVATE apiary_demo_role CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary-demo PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

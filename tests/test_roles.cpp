@@ -36,7 +36,7 @@ msg::EvalBatch_ BatchOf(const FormationProblem& p, std::uint32_t job, int count)
 }
 
 TEST(WorkerRole, EvaluatesABatchExactlyAsTheCoreDoes) {
-  Worker w({"w1", 0, "loopback", "", 1});
+  Worker w({"w1", 0, "loopback", "", 1, ""});
   const Scenario s = V5();
   ASSERT_TRUE(w.OnProblem(ProblemToMsg(s, 77, Kernel::kScalar)));
   EXPECT_EQ(w.job_id(), 77u);
@@ -56,7 +56,7 @@ TEST(WorkerRole, EvaluatesABatchExactlyAsTheCoreDoes) {
 }
 
 TEST(WorkerRole, RejectsAndCountsBadSamples) {
-  Worker w({"w1", 0, "loopback", "", 1});
+  Worker w({"w1", 0, "loopback", "", 1, ""});
   const Scenario s = V5();
   const FormationProblem p(s, Kernel::kScalar);
   EXPECT_FALSE(w.OnBatch(BatchOf(p, 77, 1)).has_value());  // no problem held yet
@@ -67,29 +67,54 @@ TEST(WorkerRole, RejectsAndCountsBadSamples) {
   EXPECT_FALSE(w.OnBatch(BatchOf(p, 78, 1)).has_value());  // another job's batch
   EXPECT_EQ(w.rejected(), 3u);
   EXPECT_EQ(w.Announcement(0).rejected_samples(), 3u);
-  EXPECT_THROW(Worker({"bad name", 0, "loopback", "", 1}), std::invalid_argument);
+  EXPECT_THROW(Worker({"bad name", 0, "loopback", "", 1, ""}), std::invalid_argument);
 }
 
 TEST(PlannerRole, AppliesAValidRequestAndNamesTheRuleOfABadOne) {
-  const Scenario base = V5();
+  const Scenario base = V5();  // d_safe 5000 m, d_comm 45000 m
   msg::FormationRequest_ r;
   Scenario s = base;
-  r.d_safe_m(4000);
+  r.d_safe_m(6000);
   EXPECT_EQ(ApplyFormationRequest(r, s), "");
-  EXPECT_EQ(s.d_safe_m, 4000);
+  EXPECT_EQ(s.d_safe_m, 6000);
   s = base;
   r.target_offsets_m({1, 2, 3});
   EXPECT_EQ(ApplyFormationRequest(r, s),
             "target_offsets_m has 3 values: must have 3 per UAV (15) or none");
   s = base;
   r.target_offsets_m({});
-  r.d_comm_m(3000);
+  r.d_comm_m(5500);
   EXPECT_EQ(ApplyFormationRequest(r, s),
-            "constraints.d_comm_m = 3000: must be > constraints.d_safe_m = 4000");
+            "constraints.d_comm_m = 5500: must be > constraints.d_safe_m = 6000");
   s = base;
   r.d_comm_m(0);
   r.optimizer("de");
   EXPECT_EQ(ApplyFormationRequest(r, s), "optimizer = 'de': not a known optimizer");
+}
+
+TEST(PlannerRole, RequestsCannotLoosenTheSeparationOrExceedTheBudgetLimit) {
+  const Scenario base = V5();
+  msg::FormationRequest_ r;
+  Scenario s = base;
+  r.d_safe_m(1);  // the forged request of issue 12
+  EXPECT_EQ(ApplyFormationRequest(r, s),
+            "d_safe_m = 1: must be >= the scenario's 5000 m (a request may tighten the "
+            "separation, never loosen it)");
+  EXPECT_EQ(s.d_safe_m, base.d_safe_m);
+  r.d_safe_m(0);
+  r.d_comm_m(1e9);
+  EXPECT_EQ(ApplyFormationRequest(r, s),
+            "d_comm_m = 1000000000: must be <= the scenario's 45000 m (a request may tighten "
+            "the range, never loosen it)");
+  r.d_comm_m(0);
+  r.budget_evaluations(1'000'000'000'000ULL);
+  RequestLimits limits;
+  limits.max_evaluations = 2'000'000;
+  EXPECT_EQ(ApplyFormationRequest(r, s, limits),
+            "budget_evaluations = 1000000000000: must be <= this planner's limit of 2000000 "
+            "(--max-request-evals)");
+  r.budget_evaluations(2'000'000);
+  EXPECT_EQ(ApplyFormationRequest(r, s, limits), "");
 }
 
 TEST(DemoRole, SucceedsOnlyWhenEveryAgentArrivedWithoutBreach) {

@@ -1,7 +1,10 @@
 #include "demo.hpp"
 
+#include <stdlib.h>
+
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <thread>
 
@@ -40,6 +43,10 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
       ->capture_default_str();
   app.add_option("--logs", o.logs, "Directory for the processes' logs")->capture_default_str();
   app.add_option("--output", o.output, "The planner's plan file")->capture_default_str();
+  app.add_option("--security", o.security,
+                 "DDS Security: auto (a fresh deployment for this run, removed after it), off "
+                 "(plain mode, insecure), or a deployment DIR from scripts/apiary-security.sh")
+      ->capture_default_str();
   app.add_option("--planner-arg", o.planner_args,
                  "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");
 }
@@ -124,6 +131,78 @@ void DemoOutcome::Print(std::FILE* f) const {
   std::fprintf(f, "demo: %s\n", ok() ? "OK" : "FAILED");
 }
 
+namespace {
+
+// The deployment the demo's processes use: "" for plain mode.
+class Deployment {
+ public:
+  Deployment(const std::string& choice, const Scenario& sc, int workers, const std::string& logs) {
+    std::vector<std::string> identities{"planner", "station"};
+    std::string uavs, names;
+    for (const UavSpec& u : sc.uavs) {
+      uavs += (uavs.empty() ? "" : ",") + std::to_string(u.id);
+      identities.push_back("agent" + std::to_string(u.id));
+    }
+    for (int w = 1; w <= workers; ++w) {
+      names += (names.empty() ? "" : ",") + WorkerName(w);
+      identities.push_back("worker-" + WorkerName(w));
+    }
+    if (choice == "off") return;
+    if (choice == "auto") {
+      std::string tmpl = std::filesystem::temp_directory_path() / "apiary-demo-pki.XXXXXX";
+      if (!mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a temporary directory");
+      temp_ = tmpl;
+      dir_ = temp_ + "/deployment";
+      std::vector<std::string> argv{APIARY_SCRIPTS_DIR "/apiary-security.sh", "create", dir_,
+                                    "--uavs", uavs};
+      if (!names.empty()) argv.insert(argv.end(), {"--workers", names});
+      ChildProcess pki("apiary-security", argv, logs + "/security.log");
+      while (!pki.Exited()) std::this_thread::sleep_for(20ms);
+      if (pki.exit_code() != 0) {
+        throw std::runtime_error("--security auto: scripts/apiary-security.sh failed (see " + logs +
+                                 "/security.log)");
+      }
+    } else {
+      dir_ = choice;
+    }
+    for (const std::string& id : identities) {
+      if (!std::filesystem::is_directory(dir_ + "/" + id)) {
+        throw std::runtime_error("--security = '" + choice + "': no identity '" + id +
+                                 "' in it: issue one with scripts/apiary-security.sh issue " +
+                                 choice + " ROLE NAME");
+      }
+    }
+  }
+  ~Deployment() {
+    std::error_code ignored;
+    if (!temp_.empty()) std::filesystem::remove_all(temp_, ignored);
+  }
+  Deployment(const Deployment&) = delete;
+  Deployment& operator=(const Deployment&) = delete;
+
+  static std::string WorkerName(int w) { return "worker" + std::to_string(w); }
+  bool on() const { return !dir_.empty(); }
+  const std::string& dir() const { return dir_; }
+  // The identity directory of one process, "" in plain mode.
+  std::string Of(const std::string& identity) const {
+    return on() ? dir_ + "/" + identity : std::string();
+  }
+  // "--security DIR" for a child, or nothing in plain mode.
+  std::vector<std::string> Args(const std::string& identity) const {
+    if (!on()) return {};
+    return {"--security", Of(identity)};
+  }
+
+ private:
+  std::string dir_, temp_;
+};
+
+void Append(std::vector<std::string>& to, const std::vector<std::string>& more) {
+  to.insert(to.end(), more.begin(), more.end());
+}
+
+}  // namespace
+
 DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   const std::string& scenario_file = o_.scenario_file;
   const int workers = o_.workers, domain = o_.domain, worker_threads = o_.worker_threads;
@@ -145,12 +224,21 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
       "%s/\n",
       sc.name.c_str(), out.num_uavs, workers, workers == 1 ? "" : "s", domain, time_scale,
       logs.c_str());
+  const Deployment security(o_.security, sc, workers, logs);
+  if (security.on()) {
+    std::printf("demo: DDS Security on (authentication, access control, encryption): %s\n",
+                o_.security == "auto" ? "a fresh deployment for this run" : security.dir().c_str());
+  } else {
+    std::printf(
+        "demo: DDS Security OFF (--security off): plain mode, anyone on the network "
+        "can read and forge samples\n");
+  }
   std::fflush(stdout);
   // Our own participant first, so the agents' transient-local reports reach us.
   std::map<int, std::unique_ptr<SampleQueue<msg::AgentReport_>>> reports;
   std::map<int, std::unique_ptr<SampleQueue<msg::ControlPlan_>>> plans;
   SampleQueue<msg::PlannerStatus_> status;
-  Node node({domain, Network::kLoopback, "", "demo-monitor"});
+  Node node({domain, Network::kLoopback, "", "demo-monitor", security.Of("station")});
   for (const UavSpec& u : sc.uavs) {
     reports[u.id] = std::make_unique<SampleQueue<msg::AgentReport_>>();
     node.Reader<msg::AgentReport_PubSubType>(ReportTopic(u.id), kReportReader, reports[u.id].get());
@@ -162,19 +250,20 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   const std::string wall = std::to_string(static_cast<int>(timeout_s));
   for (const UavSpec& u : sc.uavs) {
     const std::string id = std::to_string(u.id);
-    agents.push_back(std::make_unique<ChildProcess>(
-        "agent " + id,
-        std::vector<std::string>{bin + "/apiary-agent", "--scenario", scenario_file, "--uav", id,
-                                 "--domain", dom, "--exit-after-arrival", "--max-wall-s", wall},
-        logs + "/agent" + id + ".log"));
+    std::vector<std::string> args{
+        bin + "/apiary-agent",  "--scenario",   scenario_file, "--uav", id, "--domain", dom,
+        "--exit-after-arrival", "--max-wall-s", wall};
+    Append(args, security.Args("agent" + id));
+    agents.push_back(
+        std::make_unique<ChildProcess>("agent " + id, args, logs + "/agent" + id + ".log"));
   }
   for (int w = 1; w <= workers; ++w) {
-    const std::string name = "worker" + std::to_string(w);
-    farm.push_back(std::make_unique<ChildProcess>(
-        name,
-        std::vector<std::string>{bin + "/apiary-worker", "--name", name, "--domain", dom,
-                                 "--threads", std::to_string(worker_threads)},
-        logs + "/" + name + ".log"));
+    const std::string name = Deployment::WorkerName(w);
+    std::vector<std::string> args{
+        bin + "/apiary-worker",        "--name", name, "--domain", dom, "--threads",
+        std::to_string(worker_threads)};
+    Append(args, security.Args("worker-" + name));
+    farm.push_back(std::make_unique<ChildProcess>(name, args, logs + "/" + name + ".log"));
   }
   std::vector<std::string> pargs{bin + "/apiary-planner",
                                  "--scenario",
@@ -191,6 +280,7 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
                                  "never",
                                  "--threads",
                                  "1"};
+  Append(pargs, security.Args("planner"));
   pargs.insert(pargs.end(), planner_args.begin(), planner_args.end());
   planner = std::make_unique<ChildProcess>("planner", pargs, logs + "/planner.log");
 

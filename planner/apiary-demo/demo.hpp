@@ -25,6 +25,9 @@ struct DemoOptions {
   double time_scale = 40, timeout_s = 600;
   std::string logs = "out/demo-logs", output = "out/demo_plan.json";
   std::vector<std::string> planner_args;
+  // auto: a fresh deployment (scripts/apiary-security.sh) for this run, removed after it;
+  // off: plain mode; else a deployment directory holding one identity per process.
+  std::string security = "auto";
 };
 
 void RegisterDemoOptions(CLI::App& app, DemoOptions& o);

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     const double pool2 = row("in-process, 2 threads", TimeBatches(pool, problem, X, batches));
     double farm2 = 0, overhead_ms = 0, latency_ms = 0;
     for (int workers : {1, 2}) {
-      Node node({domain, Network::kLoopback, "", "farm-bench"});
+      Node node({domain, Network::kLoopback, "", "farm-bench", ""});
       FarmOptions fo;
       fo.fallback = FarmOptions::Fallback::kWait;
       fo.chunk_size = chunk;

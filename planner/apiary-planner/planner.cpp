@@ -14,6 +14,8 @@
 #include "apiary/app/result_json.hpp"
 #include "apiary/app/run_options.hpp"
 #include "apiary/config.hpp"
+#include "apiary/dds/binding.hpp"
+#include "apiary/dds/cli.hpp"
 #include "apiary/dds/convert.hpp"
 #include "apiary/dds/farm_evaluator.hpp"
 #include "apiary/dds/node.hpp"
@@ -34,8 +36,14 @@ double UnixNow() {
 }
 }  // namespace
 
-std::string ApplyFormationRequest(const msg::FormationRequest_& r, Scenario& s) {
+std::string ApplyFormationRequest(const msg::FormationRequest_& r, Scenario& s,
+                                  const RequestLimits& limits) {
   const std::size_t n = s.uavs.size();
+  if (r.budget_evaluations() > static_cast<unsigned long long>(limits.max_evaluations)) {
+    return "budget_evaluations = " + std::to_string(r.budget_evaluations()) +
+           ": must be <= this planner's limit of " + std::to_string(limits.max_evaluations) +
+           " (--max-request-evals)";
+  }
   if (!r.target_offsets_m().empty()) {
     if (r.target_offsets_m().size() != 3 * n) {
       return "target_offsets_m has " + std::to_string(r.target_offsets_m().size()) +
@@ -45,8 +53,21 @@ std::string ApplyFormationRequest(const msg::FormationRequest_& r, Scenario& s) 
       for (int k = 0; k < 3; ++k) s.uavs[i].target_offset_m[k] = r.target_offsets_m()[3 * i + k];
     }
   }
-  if (r.d_safe_m() > 0) s.d_safe_m = r.d_safe_m();
-  if (r.d_comm_m() > 0) s.d_comm_m = r.d_comm_m();
+  if (r.d_safe_m() > 0) {
+    if (!(r.d_safe_m() >= s.d_safe_m)) {
+      return "d_safe_m = " + FormatNumber(r.d_safe_m()) + ": must be >= the scenario's " +
+             FormatNumber(s.d_safe_m) +
+             " m (a request may tighten the separation, never loosen it)";
+    }
+    s.d_safe_m = r.d_safe_m();
+  }
+  if (r.d_comm_m() > 0) {
+    if (!(r.d_comm_m() <= s.d_comm_m)) {
+      return "d_comm_m = " + FormatNumber(r.d_comm_m()) + ": must be <= the scenario's " +
+             FormatNumber(s.d_comm_m) + " m (a request may tighten the range, never loosen it)";
+    }
+    s.d_comm_m = r.d_comm_m();
+  }
   if (!r.optimizer().empty()) {
     const auto& all = OptimizerNames();
     if (std::find(all.begin(), all.end(), r.optimizer()) == all.end()) {
@@ -66,7 +87,7 @@ class Planner::Impl {
   Impl(const PlannerOptions& o, Scenario base)
       : o_(o),
         base_(std::move(base)),
-        node_({o.domain, ParseNetwork(o.network), o.qos, "planner"}) {
+        node_({o.domain, ParseNetwork(o.network), o.qos, kPlannerIdentity, o.security}) {
     FarmOptions f = o_.farm;
     if (o_.workers_mode == "local")
       f.fallback = FarmOptions::Fallback::kLocal;
@@ -100,7 +121,7 @@ class Planner::Impl {
       auto r = requests_.Pop(100ms);
       if (!r) continue;
       Scenario s = base_;
-      std::string why = ApplyFormationRequest(*r, s);
+      std::string why = ApplyFormationRequest(*r, s, o_.limits);
       if (!why.empty()) {
         ++rejected_;
         std::fprintf(stderr, "planner: rejected formation request %u: %s\n", r->request_id(),
@@ -165,7 +186,15 @@ class Planner::Impl {
     const auto max_age = std::chrono::duration<double>(o_.state_max_age_s);
     for (;;) {
       for (auto& [id, q] : states_) {
-        while (auto m = q->TryPop()) {
+        while (auto received = q->TryPopReceived()) {
+          const msg::UavState_* m = &received->data;
+          if (const std::string why =
+                  state_senders_.Check(id, received->writer.guidPrefix, AgentIdentity(id));
+              !why.empty()) {
+            ++rejected_;
+            std::fprintf(stderr, "planner: rejected a state for UAV %d: %s\n", id, why.c_str());
+            continue;
+          }
           if (const std::string why = CheckState(*m);
               !why.empty() || static_cast<int>(m->uav_id()) != id) {
             ++rejected_;
@@ -328,12 +357,14 @@ class Planner::Impl {
         cert.passed() ? "passed" : "FAILED", cert.max_terminal_error_m);
     std::printf(
         "planner: %lld evaluations in %.2f s (%.0f/s); chunks %llu to workers, %llu local, %llu "
-        "re-sent, %llu duplicate; rejected samples %llu; workers used: %s\n",
+        "re-sent, %llu duplicate; rejected samples %llu (forged results %llu); worker restarts "
+        "%llu; workers used: %s\n",
         r.evaluations, r.wall_s, eps, static_cast<unsigned long long>(fs.chunks_sent),
         static_cast<unsigned long long>(fs.chunks_local),
         static_cast<unsigned long long>(fs.chunks_resent),
         static_cast<unsigned long long>(fs.duplicates),
         static_cast<unsigned long long>(rejected_ + fs.rejected),
+        static_cast<unsigned long long>(fs.forged), static_cast<unsigned long long>(fs.restarts),
         used.empty() ? "none" : used.c_str());
     std::fflush(stdout);
     if (!cert.passed())
@@ -357,6 +388,7 @@ class Planner::Impl {
   std::map<int, std::unique_ptr<SampleQueue<msg::UavState_>>> states_;
   SampleQueue<msg::FormationRequest_> requests_;
   Node node_;
+  SenderBinding state_senders_{node_};  // by UAV id: the agent publishing its state
   std::unique_ptr<FarmEvaluator> farm_;
   eprosima::fastdds::dds::DataWriter* status_writer_ = nullptr;
   std::map<int, eprosima::fastdds::dds::DataWriter*> plan_writers_;
@@ -383,8 +415,7 @@ void RegisterPlannerOptions(CLI::App& app, PlannerOptions& o) {
   app.add_option("--domain", o.domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  app.add_option("--network", o.network, "loopback or default")->capture_default_str();
-  app.add_option("--qos", o.qos, "QoS profiles XML (default: config/dds/apiary_qos.xml)");
+  apiary::dds::AddConnectionOptions(app, o.network, o.qos, o.security);
   o.run.Register(app);
   app.add_option("--workers", o.workers_mode, "With no live worker: local (evaluate here) or wait")
       ->check(CLI::IsMember({"local", "wait"}))
@@ -408,6 +439,10 @@ void RegisterPlannerOptions(CLI::App& app, PlannerOptions& o) {
   app.add_option("--start-delay-s", o.start_delay_s,
                  "Wall seconds between publishing the plan and its start")
       ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  app.add_option("--max-request-evals", o.limits.max_evaluations,
+                 "The largest evaluation budget a formation request may ask for")
+      ->check(CLI::Range(1LL, 1000000000000LL))
       ->capture_default_str();
   app.add_option("--refine", o.refine,
                  "Local refinement (least time) on the accurate model after the global search")

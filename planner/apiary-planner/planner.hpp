@@ -22,10 +22,18 @@ namespace apiary::service {
 
 namespace msg = apiary_msgs::msg::dds_;
 
+// The planner's own bounds on what a formation request may ask (docs/security.md): a
+// request comes from the network, so the planner, not the sender, decides how much work it
+// is worth and how loose the separation may be.
+struct RequestLimits {
+  long long max_evaluations = 5'000'000;  // the largest budget a request may ask for
+};
+
 struct PlannerOptions {
   std::string scenario;
   int domain = 0;
   std::string network = "loopback", qos;
+  std::string security;  // identity directory (docs/security.md); empty: plain mode
   app::RunOptions run;
   std::string workers_mode = "local";
   int min_workers = 0;
@@ -38,14 +46,17 @@ struct PlannerOptions {
   std::string output;
   dds::FarmOptions farm;
   bool refine = true;  // the local refinement stage after the global search
+  RequestLimits limits;
 };
 
 // Registers every option of apiary-planner on `app`, bound to `o`.
 void RegisterPlannerOptions(CLI::App& app, PlannerOptions& o);
 
 // Applies a ground station's formation request to `s` (a copy of the planner's scenario):
-// "" if it is valid, else why not (field, value and rule). No network.
-std::string ApplyFormationRequest(const msg::FormationRequest_& r, Scenario& s);
+// "" if it is valid, else why not (field, value and rule). A request may tighten d_safe
+// and d_comm, never loosen them below / above the scenario's. No network.
+std::string ApplyFormationRequest(const msg::FormationRequest_& r, Scenario& s,
+                                  const RequestLimits& limits = {});
 
 class Planner {
  public:

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "apiary/dds/cli.hpp"
 #include "apiary/process/signals.hpp"
 #include "station.hpp"
 
@@ -13,8 +14,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  app.add_option("--network", o.network, "loopback or default")->capture_default_str();
-  app.add_option("--qos", o.qos, "QoS profiles XML");
+  apiary::dds::AddConnectionOptions(app, o.network, o.qos, o.security);
 
   auto* watch = app.add_subcommand("watch", "Print planner status and agent reports");
   std::vector<int> uavs{1, 2, 3, 4, 5};

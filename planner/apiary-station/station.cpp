@@ -66,7 +66,7 @@ std::string FormatReport(const msg::AgentReport_& r) {
 int Station::Watch(const std::vector<int>& uavs, double seconds, const std::atomic<bool>& stop) {
   SampleQueue<msg::PlannerStatus_> status;
   std::map<int, std::unique_ptr<SampleQueue<msg::AgentReport_>>> reports;
-  Node node({o_.domain, ParseNetwork(o_.network), o_.qos, "station"});
+  Node node({o_.domain, ParseNetwork(o_.network), o_.qos, "station", o_.security});
   node.Reader<msg::PlannerStatus_PubSubType>(kStatusTopic, kLatchedReader, &status);
   for (int id : uavs) {
     reports[id] = std::make_unique<SampleQueue<msg::AgentReport_>>();
@@ -89,7 +89,7 @@ int Station::Watch(const std::vector<int>& uavs, double seconds, const std::atom
 int Station::Request(const msg::FormationRequest_& r, double timeout_s,
                      const std::atomic<bool>& stop) {
   SampleQueue<msg::PlannerStatus_> status;
-  Node node({o_.domain, ParseNetwork(o_.network), o_.qos, "station"});
+  Node node({o_.domain, ParseNetwork(o_.network), o_.qos, "station", o_.security});
   node.Reader<msg::PlannerStatus_PubSubType>(kStatusTopic, kLatchedReader, &status);
   auto* w = node.Writer<msg::FormationRequest_PubSubType>(kRequestTopic, kWorkWriter);
   // Send once a planner listens (a volatile request would be lost before that).

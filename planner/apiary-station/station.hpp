@@ -17,6 +17,7 @@ namespace msg = apiary_msgs::msg::dds_;
 struct StationOptions {
   int domain = 0;
   std::string network = "loopback", qos;
+  std::string security;  // identity directory (docs/security.md); empty: plain mode
 };
 
 const char* PhaseName(std::uint8_t phase);

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "apiary/dds/cli.hpp"
 #include "apiary/process/log_sink.hpp"
 #include "apiary/process/signals.hpp"
 #include "worker.hpp"
@@ -15,8 +16,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  app.add_option("--network", o.network, "loopback or default")->capture_default_str();
-  app.add_option("--qos", o.qos, "QoS profiles XML (default: config/dds/apiary_qos.xml)");
+  apiary::dds::AddConnectionOptions(app, o.network, o.qos, o.security);
   app.add_option("--threads", o.threads, "Evaluation threads")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();

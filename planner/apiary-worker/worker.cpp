@@ -84,7 +84,7 @@ msg::WorkerAnnounce_ Worker::Announcement(std::uint8_t state) const {
 void Worker::Run(const std::atomic<bool>& stop) {
   SampleQueue<msg::EvalProblem_> problems;  // listeners outlive the node's readers
   SampleQueue<msg::EvalBatch_> batches;
-  Node node({o_.domain, ParseNetwork(o_.network), o_.qos, o_.name});
+  Node node({o_.domain, ParseNetwork(o_.network), o_.qos, o_.name, o_.security});
   node.Reader<msg::EvalProblem_PubSubType>(kProblemTopic, kProblemReader, &problems);
   node.Reader<msg::EvalBatch_PubSubType>(BatchTopic(o_.name), kWorkReader, &batches);
   auto* announce = node.Writer<msg::WorkerAnnounce_PubSubType>(kAnnounceTopic, kWorkWriter);

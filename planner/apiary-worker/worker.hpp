@@ -30,6 +30,7 @@ struct WorkerOptions {
   std::string network = "loopback";
   std::string qos;  // QoS profiles XML; empty: the default
   int threads = 1;
+  std::string security;  // identity directory (docs/security.md); empty: plain mode
 };
 
 // "<host>-<pid>", so that workers in containers (all pid 1) stay distinct.

@@ -349,6 +349,16 @@ std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id)
     return at + ": d_safe_m = " + Num(m.d_safe_m()) + ", d_comm_m = " + Num(m.d_comm_m()) +
            ": must satisfy 0 < d_safe < d_comm";
   }
+  // The agent's own scenario is the airframe's envelope: a plan may tighten the separation
+  // limits (a ground station asked for more room), never loosen them.
+  if (m.d_safe_m() < s.d_safe_m) {
+    return at + ": d_safe_m = " + Num(m.d_safe_m()) + ": must be >= this agent's d_safe (" +
+           Num(s.d_safe_m) + " m): a plan may tighten the separation, never loosen it";
+  }
+  if (m.d_comm_m() > s.d_comm_m) {
+    return at + ": d_comm_m = " + Num(m.d_comm_m()) + ": must be <= this agent's d_comm (" +
+           Num(s.d_comm_m) + " m): a plan may tighten the range, never loosen it";
+  }
   const struct {
     const char* name;
     const std::vector<double>* v;

@@ -49,20 +49,51 @@ bool FarmEvaluator::Ready(const Worker& w) const {
 
 void FarmEvaluator::Poll() {
   const auto now = Clock::now();
-  while (auto a = announce_.TryPop()) {
-    if (!IsValidWorkerName(a->worker())) {
+  while (auto received = announce_.TryPopReceived()) {
+    const msg::WorkerAnnounce_& a = received->data;
+    const auto& from = received->writer.guidPrefix;
+    auto reject = [&](const std::string& why) {
       ++stats_.rejected;
-      log::Warning("rejected a worker announcement: worker = '" + a->worker() +
-                   "': must be 1-64 of [A-Za-z0-9_-]");
+      log::Warning("rejected a worker announcement: " + why);
+    };
+    if (!IsValidWorkerName(a.worker())) {
+      reject("worker = '" + a.worker() + "': must be 1-64 of [A-Za-z0-9_-]");
       continue;
     }
-    Worker& w = workers_[a->worker()];
+    const std::optional<Peer> peer = node_.PeerOf(from);
+    if (node_.secure()) {
+      const std::string cn = peer ? CommonName(peer->subject) : std::string();
+      if (cn != "worker-" + a.worker()) {
+        reject("worker = '" + a.worker() + "' from a participant whose certificate is '" + cn +
+               "': must be 'worker-" + a.worker() + "'");
+        continue;
+      }
+    }
+    Worker& w = workers_[a.worker()];
+    if (w.bound && w.participant != from) {
+      const bool old_gone = !node_.PeerOf(w.participant) || !node_.PeerOf(w.participant)->alive;
+      if (a.state() == 0 && (a.pid() != w.pid || old_gone)) {
+        log::Warning("worker '" + a.worker() + "' restarted (pid " + std::to_string(w.pid) +
+                     " -> " + std::to_string(a.pid()) + "): its chunks in flight are re-sent");
+        ++w.generation;
+        w.inflight = 0;
+        ++stats_.restarts;
+      } else {
+        reject("worker = '" + a.worker() + "' (pid " + std::to_string(a.pid()) +
+               ") from another participant than the one it is bound to (pid " +
+               std::to_string(w.pid) + ")");
+        continue;
+      }
+    }
+    w.bound = true;
+    w.participant = from;
+    w.pid = a.pid();
     if (!w.writer) {
-      w.writer = node_.Writer<msg::EvalBatch_PubSubType>(BatchTopic(a->worker()), kWorkWriter);
+      w.writer = node_.Writer<msg::EvalBatch_PubSubType>(BatchTopic(a.worker()), kWorkWriter);
     }
     w.last_seen = now;
-    w.job_id = a->job_id();
-    w.alive = a->state() == 0;
+    w.job_id = a.job_id();
+    w.alive = a.state() == 0;
   }
   for (auto& [name, w] : workers_) {
     if (w.alive && now - w.last_seen > std::chrono::duration<double>(options_.worker_timeout_s)) {
@@ -98,7 +129,8 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
   struct Chunk {
     int first = 0, count = 0;
     std::uint64_t batch_id = 0;
-    std::string worker;  // empty: not assigned
+    std::string worker;            // empty: not assigned
+    std::uint64_t generation = 0;  // of the worker when sent
     Clock::time_point sent;
     bool done = false;
   };
@@ -114,7 +146,13 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
     c.count = std::min(size, m - first);
     chunks.push_back(c);
   }
-  std::map<std::uint64_t, int> by_batch;  // batch id -> chunk index (every id ever sent)
+  struct Sent {
+    int chunk = 0;
+    std::string worker;
+    eprosima::fastrtps::rtps::GuidPrefix_t participant;
+    bool answered = false;
+  };
+  std::map<std::uint64_t, Sent> by_batch;  // every batch id sent in this call
   int remaining = static_cast<int>(chunks.size());
   auto no_worker_since = Clock::now();
 
@@ -126,14 +164,15 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       if (c.done || c.worker.empty()) continue;
       Worker& w = workers_[c.worker];
       const bool late = now - c.sent > std::chrono::duration<double>(options_.chunk_timeout_s);
-      if (!Ready(w) || late) {
+      const bool restarted = w.generation != c.generation;
+      if (!Ready(w) || late || restarted) {
         if (late) {
           log::Warning("worker '" + c.worker + "' did not answer batch " +
                        std::to_string(c.batch_id) + " in " +
                        FormatNumber(options_.chunk_timeout_s) + " s: re-sending");
           w.alive = false;  // a worker that misses a deadline is not trusted with more
         }
-        w.inflight = std::max(0, w.inflight - 1);
+        if (!restarted) w.inflight = std::max(0, w.inflight - 1);
         c.worker.clear();
         ++stats_.chunks_resent;
       }
@@ -167,9 +206,11 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       }
       c.batch_id = b.batch_id();
       c.worker = best_name;
+      c.generation = best->generation;
       c.sent = now;
       ++best->inflight;
-      by_batch[c.batch_id] = static_cast<int>(&c - chunks.data());
+      by_batch[c.batch_id] =
+          Sent{static_cast<int>(&c - chunks.data()), best_name, best->participant, false};
       ++stats_.chunks_sent;
       stats_.workers_used.insert(best_name);
     }
@@ -195,26 +236,37 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       }
     }
     // Collect replies.
-    auto r = results_.Pop(2ms);
-    while (r) {
-      auto it = by_batch.find(r->batch_id());
+    auto received = results_.PopReceived(2ms);
+    while (received) {
+      const msg::EvalResult_& r = received->data;
+      auto it = by_batch.find(r.batch_id());
       std::string problem_text =
-          r->job_id() != job_id_ ? "job_id = " + std::to_string(r->job_id()) +
-                                       ": not the current job " + std::to_string(job_id_)
+          r.job_id() != job_id_ ? "job_id = " + std::to_string(r.job_id()) +
+                                      ": not the current job " + std::to_string(job_id_)
           : it == by_batch.end()
-              ? "batch_id = " + std::to_string(r->batch_id()) + ": not a batch of this job"
-              : CheckResult(*r);
+              ? "batch_id = " + std::to_string(r.batch_id()) + ": not a batch of this job"
+              : CheckResult(r);
+      bool forged = false;
       if (problem_text.empty()) {
-        Chunk& c = chunks[it->second];
-        if (static_cast<int>(r->first_index()) != c.first ||
-            static_cast<int>(r->count()) != c.count) {
-          problem_text = "first_index/count = " + std::to_string(r->first_index()) + "/" +
-                         std::to_string(r->count()) + ": batch was " + std::to_string(c.first) +
+        Sent& sent = it->second;
+        Chunk& c = chunks[sent.chunk];
+        if (received->writer.guidPrefix != sent.participant || r.worker() != sent.worker) {
+          forged = true;
+          problem_text = "batch " + std::to_string(r.batch_id()) + " was sent to worker '" +
+                         sent.worker + "': a result from another participant is refused";
+        } else if (static_cast<int>(r.first_index()) != c.first ||
+                   static_cast<int>(r.count()) != c.count) {
+          problem_text = "first_index/count = " + std::to_string(r.first_index()) + "/" +
+                         std::to_string(r.count()) + ": batch was " + std::to_string(c.first) +
                          "/" + std::to_string(c.count);
+        } else if (sent.answered) {
+          problem_text = "batch " + std::to_string(r.batch_id()) + " answered twice";
         } else if (c.done) {
+          sent.answered = true;
           ++stats_.duplicates;  // a re-sent chunk answered twice: the first answer stands
         } else {
-          for (int k = 0; k < c.count; ++k) out[c.first + k] = ResultAt(*r, k);
+          sent.answered = true;
+          for (int k = 0; k < c.count; ++k) out[c.first + k] = ResultAt(r, k);
           c.done = true;
           --remaining;
           if (!c.worker.empty()) workers_[c.worker].inflight--;
@@ -223,9 +275,10 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       }
       if (!problem_text.empty()) {
         ++stats_.rejected;
-        log::Warning("rejected a result from '" + r->worker() + "': " + problem_text);
+        if (forged) ++stats_.forged;
+        log::Warning("rejected a result from '" + r.worker() + "': " + problem_text);
       }
-      r = results_.TryPop();
+      received = results_.TryPopReceived();
     }
   }
 }

@@ -2,9 +2,12 @@
 
 #include "apiary/log.hpp"
 
+#include <fastdds/rtps/common/Token.h>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -19,6 +22,59 @@ using eprosima::fastrtps::rtps::Locator_t;
 std::string DefaultQosFile() {
   if (const char* env = std::getenv("APIARY_QOS_FILE"); env && *env) return env;
   return APIARY_CONFIG_DIR "/dds/apiary_qos.xml";
+}
+
+std::string DefaultSecurityDir() {
+  if (const char* env = std::getenv("APIARY_SECURITY_DIR"); env && *env) return env;
+  return "";
+}
+
+std::string CommonName(const std::string& subject) {
+  // RFC 2253 ("CN=a,O=b") or OpenSSL's one-line form ("/O=b/CN=a").
+  for (std::size_t at = 0; (at = subject.find("CN=", at)) != std::string::npos; at += 3) {
+    if (at != 0 && subject[at - 1] != ',' && subject[at - 1] != '/' && subject[at - 1] != ' ')
+      continue;
+    const std::size_t from = at + 3;
+    const std::size_t end = subject.find_first_of(",/", from);
+    return subject.substr(from, end == std::string::npos ? std::string::npos : end - from);
+  }
+  return "";
+}
+
+void Node::Watch::on_participant_discovery(
+    DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  const auto& prefix = info.info.m_guid.guidPrefix;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
+    auto it = peers_.find(prefix);
+    if (it != peers_.end()) it->second.alive = false;
+    return;
+  }
+  Peer p;
+  p.name = info.info.m_participantName.to_string();
+#if HAVE_SECURITY
+  if (const std::string* sn = eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(
+          info.info.identity_token_, "dds.cert.sn")) {
+    p.subject = *sn;
+  }
+#endif
+  peers_[prefix] = p;
+}
+
+std::optional<Peer> Node::Watch::Find(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = peers_.find(prefix);
+  if (it == peers_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<Peer> Node::PeerOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  return watch_.Find(prefix);
+}
+
+eprosima::fastrtps::rtps::GuidPrefix_t Node::prefix() const {
+  return participant_->guid().guidPrefix;
 }
 
 Network ParseNetwork(const std::string& s) {
@@ -41,6 +97,45 @@ void LoadProfiles(const std::string& file) {
                    "' (a missing file or invalid XML; see config/dds/apiary_qos.xml)");
   }
   g_loaded_profiles = file;
+}
+
+// The DDS Security plugins, with the identity directory's six files (each checked first:
+// Fast DDS says only "cannot create the participant" about a missing or bad one).
+void ConfigureSecurity(eprosima::fastrtps::rtps::PropertyPolicy& props, const std::string& dir) {
+  struct File {
+    const char* name;
+    const char* property;
+  };
+  const File files[] = {
+      {"identity_ca.pem", "dds.sec.auth.builtin.PKI-DH.identity_ca"},
+      {"cert.pem", "dds.sec.auth.builtin.PKI-DH.identity_certificate"},
+      {"key.pem", "dds.sec.auth.builtin.PKI-DH.private_key"},
+      {"permissions_ca.pem", "dds.sec.access.builtin.Access-Permissions.permissions_ca"},
+      {"governance.p7s", "dds.sec.access.builtin.Access-Permissions.governance"},
+      {"permissions.p7s", "dds.sec.access.builtin.Access-Permissions.permissions"},
+  };
+  std::string abs = dir;
+  if (char* real = realpath(dir.c_str(), nullptr)) {
+    abs = real;
+    std::free(real);
+  } else {
+    throw DdsError("--security = '" + dir +
+                   "': no such directory (make one with "
+                   "scripts/apiary-security.sh, docs/security.md)");
+  }
+  auto& p = props.properties();
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  for (const File& f : files) {
+    const std::string path = abs + "/" + f.name;
+    if (access(path.c_str(), R_OK) != 0) {
+      throw DdsError("--security = '" + dir + "': " + f.name +
+                     " is missing or unreadable: an identity directory holds identity_ca.pem, "
+                     "cert.pem, key.pem, permissions_ca.pem, governance.p7s and permissions.p7s");
+    }
+    p.emplace_back(f.property, "file://" + path);
+  }
 }
 
 Locator_t Loopback() {
@@ -95,10 +190,23 @@ Node::Node(const NodeOptions& options) : options_(options) {
     qos.wire_protocol().default_unicast_locator_list.push_back(Loopback());
     qos.wire_protocol().default_multicast_locator_list.clear();
   }
-  participant_ = factory->create_participant(static_cast<DomainId_t>(options_.domain), qos);
+  if (secure()) {
+    ConfigureSecurity(qos.properties(), options_.security_dir);
+  } else {
+    log::Warning("DDS Security is OFF (plain mode): '" + options_.name +
+                 "' neither authenticates nor encrypts; anyone on the network can read and "
+                 "forge Apiary samples. Use --security DIR or APIARY_SECURITY_DIR "
+                 "(docs/security.md).");
+  }
+  participant_ = factory->create_participant(static_cast<DomainId_t>(options_.domain), qos, &watch_,
+                                             StatusMask::none());
   if (!participant_) {
     throw DdsError("cannot create the DDS participant '" + options_.name + "' on domain " +
-                   std::to_string(options_.domain));
+                   std::to_string(options_.domain) +
+                   (secure() ? " with the identity in '" + options_.security_dir +
+                                   "' (a certificate or permissions not signed by its CAs, "
+                                   "expired, or whose subject does not match the grant)"
+                             : std::string()));
   }
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
@@ -142,7 +250,8 @@ DataWriter* Node::MakeWriter(Topic* t, const std::string& profile) {
   DataWriter* w = publisher_->create_datawriter_with_profile(t, profile);
   if (!w)
     throw DdsError("cannot create a writer for " + t->get_name() + " with QoS profile '" + profile +
-                   "'");
+                   "'" +
+                   (secure() ? " (security on: does this identity's permissions grant it?)" : ""));
   std::lock_guard<std::mutex> lock(mutex_);
   writers_.push_back(w);
   return w;
@@ -152,7 +261,8 @@ DataReader* Node::MakeReader(Topic* t, const std::string& profile, DataReaderLis
   DataReader* r = subscriber_->create_datareader_with_profile(t, profile, l);
   if (!r)
     throw DdsError("cannot create a reader for " + t->get_name() + " with QoS profile '" + profile +
-                   "'");
+                   "'" +
+                   (secure() ? " (security on: does this identity's permissions grant it?)" : ""));
   std::lock_guard<std::mutex> lock(mutex_);
   readers_.push_back(r);
   return r;

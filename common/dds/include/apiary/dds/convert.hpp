@@ -49,7 +49,8 @@ struct PlanContext {
 // rollout on the reference grid (its terminal states).
 msg::ControlPlan_ PlanToMsg(const FormationProblem& p, const Eigen::VectorXd& x, int uav,
                             const Trajectory& predicted, const PlanContext& ctx);
-// Checks a plan against the agent's own scenario (segment count, bounds, finiteness).
+// Checks a plan against the agent's own scenario (segment count, bounds, finiteness, and
+// d_safe / d_comm no looser than the scenario's).
 std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id);
 
 // Report kinds (AgentReport_.kind).

@@ -7,6 +7,12 @@
 // chunk whose worker stops announcing itself, or does not answer in time, is re-sent to
 // another worker; a late duplicate reply is ignored. With no live worker the chunk is
 // evaluated in this process (Fallback::kLocal) or the call waits for one (kWait).
+//
+// Whom it trusts (docs/security.md): a worker name is bound to the participant that first
+// announced it (with DDS Security, only to a participant whose certificate is
+// "worker-<name>"); a result is accepted only from the participant its batch was sent to,
+// and only once. A ready announcement from a new participant with another pid is a
+// restarted worker: the name moves to it and its chunks in flight are re-sent at once.
 #pragma once
 
 #include <chrono>
@@ -41,6 +47,8 @@ struct FarmStats {
   std::uint64_t chunks_resent = 0;
   std::uint64_t duplicates = 0;
   std::uint64_t rejected = 0;  // invalid results and announcements
+  std::uint64_t forged = 0;    // of those: from a participant the batch was not sent to
+  std::uint64_t restarts = 0;  // workers that came back under their name
   std::set<std::string> workers_used;
 };
 
@@ -67,6 +75,10 @@ class FarmEvaluator final : public BatchEvaluator {
     std::uint32_t job_id = 0;
     bool alive = false;
     int inflight = 0;
+    bool bound = false;                                  // participant and pid known
+    eprosima::fastrtps::rtps::GuidPrefix_t participant;  // the one that announced it
+    std::uint32_t pid = 0;
+    std::uint64_t generation = 0;  // +1 on each restart: chunks sent before are lost
   };
   void Poll();  // drain announcements, update liveness
   bool Ready(const Worker& w) const;

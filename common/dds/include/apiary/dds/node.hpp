@@ -4,10 +4,16 @@
 // (config/dds/apiary_qos.xml); the network is either loopback-only (UDPv4 on 127.0.0.1,
 // unicast discovery, no multicast: for the demo and the tests) or Fast DDS's default.
 // Every create_* result is checked; a failure throws DdsError naming the entity.
+// With a security directory (docs/security.md) the participant authenticates with PKI-DH,
+// is access-controlled by its signed permissions and encrypts its data; without one it
+// runs in plain mode and says so loudly in the log. The node keeps the remote participants
+// it has discovered (name, certificate subject), so roles can check who sent a sample.
 // Listeners must outlive their readers: declare them before the Node, or DeleteReader().
 #pragma once
 
+#include <fastdds/rtps/common/Guid.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -18,6 +24,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,7 +46,23 @@ struct NodeOptions {
   Network network = Network::kLoopback;
   std::string qos_file;  // empty: DefaultQosFile()
   std::string name = "apiary";
+  // A process's identity directory (apiary-security.sh): identity_ca.pem,
+  // permissions_ca.pem, governance.p7s, cert.pem, key.pem, permissions.p7s. Empty: plain.
+  std::string security_dir;
 };
+
+// APIARY_SECURITY_DIR if set, else empty (plain mode).
+std::string DefaultSecurityDir();
+
+// A remote participant as discovered.
+struct Peer {
+  std::string name;     // its participant name (anyone can claim any name in plain mode)
+  std::string subject;  // its certificate's subject (security on), else empty
+  bool alive = true;    // false once it has left or its lease expired
+};
+
+// The CN of a certificate subject ("CN=agent3,O=Apiary" -> "agent3"); empty if none.
+std::string CommonName(const std::string& subject);
 
 // APIARY_QOS_FILE if set, else the repository's config/dds/apiary_qos.xml.
 std::string DefaultQosFile();
@@ -76,6 +99,11 @@ class Node {
 
   eprosima::fastdds::dds::DomainParticipant* participant() const { return participant_; }
   int domain() const { return options_.domain; }
+  bool secure() const { return !options_.security_dir.empty(); }
+  // The participant a sample came from (the writer GUID's prefix), if discovered.
+  std::optional<Peer> PeerOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+  // This participant's own GUID prefix.
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix() const;
 
  private:
   eprosima::fastdds::dds::Topic* TopicFor(const std::string& name,
@@ -86,7 +114,20 @@ class Node {
                                                  const std::string& profile,
                                                  eprosima::fastdds::dds::DataReaderListener* l);
 
+  class Watch : public eprosima::fastdds::dds::DomainParticipantListener {
+   public:
+    void on_participant_discovery(
+        eprosima::fastdds::dds::DomainParticipant*,
+        eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+    std::optional<Peer> Find(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+
+   private:
+    mutable std::mutex mutex_;
+    std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Peer> peers_;
+  };
+
   NodeOptions options_;
+  Watch watch_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -1,7 +1,10 @@
-// A reader listener that takes every valid sample into a thread-safe queue, and counts
-// the matched writers. The application thread pops samples; DDS threads only push.
+// A reader listener that takes every valid sample into a thread-safe queue, with the
+// writer that sent it, and counts the matched writers. The application thread pops
+// samples; DDS threads only push.
 #pragma once
 
+#include <fastdds/rtps/common/Guid.h>
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -14,6 +17,13 @@
 #include <optional>
 
 namespace apiary::dds {
+
+// A sample and the GUID of the writer that sent it (its prefix names the participant).
+template <class T>
+struct Received {
+  T data;
+  eprosima::fastrtps::rtps::GUID_t writer;
+};
 
 template <class T>
 class SampleQueue : public eprosima::fastdds::dds::DataReaderListener {
@@ -30,7 +40,8 @@ class SampleQueue : public eprosima::fastdds::dds::DataReaderListener {
         queue_.pop_front();  // never grow without bound; counted as dropped
         ++dropped_;
       }
-      queue_.push_back(sample);
+      queue_.push_back(
+          Received<T>{sample, eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle)});
       cv_.notify_all();
     }
   }
@@ -42,13 +53,20 @@ class SampleQueue : public eprosima::fastdds::dds::DataReaderListener {
 
   // The next sample, waiting at most `timeout`.
   std::optional<T> Pop(std::chrono::milliseconds timeout) {
+    auto r = PopReceived(timeout);
+    if (!r) return std::nullopt;
+    return std::move(r->data);
+  }
+  std::optional<T> TryPop() { return Pop(std::chrono::milliseconds(0)); }
+  // The same, with the writer that sent the sample.
+  std::optional<Received<T>> PopReceived(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (!cv_.wait_for(lock, timeout, [&] { return !queue_.empty(); })) return std::nullopt;
-    T s = std::move(queue_.front());
+    Received<T> s = std::move(queue_.front());
     queue_.pop_front();
     return s;
   }
-  std::optional<T> TryPop() { return Pop(std::chrono::milliseconds(0)); }
+  std::optional<Received<T>> TryPopReceived() { return PopReceived(std::chrono::milliseconds(0)); }
   int matched() const { return matched_; }
   long dropped() const { return dropped_; }
 
@@ -56,7 +74,7 @@ class SampleQueue : public eprosima::fastdds::dds::DataReaderListener {
   std::size_t capacity_;
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<T> queue_;
+  std::deque<Received<T>> queue_;
   std::atomic<int> matched_{0};
   std::atomic<long> dropped_{0};
 };

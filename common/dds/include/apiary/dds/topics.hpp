@@ -32,6 +32,12 @@ inline const char* kWorkReader = "work_reader";
 inline const char* kProblemWriter = "problem_writer";
 inline const char* kProblemReader = "problem_reader";
 
+// The identity of UAV `uav`'s agent: its participant name and its certificate's CN
+// (scripts/apiary-security.sh issues "agent<ID>").
+inline std::string AgentIdentity(int uav) { return "agent" + std::to_string(uav); }
+// The planner's identity (participant name and CN).
+inline const char* kPlannerIdentity = "planner";
+
 // A worker name is part of a topic name: 1-64 of [A-Za-z0-9_-].
 bool IsValidWorkerName(const std::string& name);
 
