@@ -3,6 +3,7 @@
 #include "apiary/certificate.hpp"
 #include "apiary/dds/binding.hpp"
 #include "apiary/dds/cli.hpp"
+#include "apiary/log.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -131,7 +132,7 @@ class Agent::Impl {
     }
     if (!why.empty()) {
       ++rejected_;
-      std::fprintf(stderr, "agent %d: rejected %s\n", o_.uav, why.c_str());
+      throttle_.Warning("plan", "rejected " + why);
       const std::uint32_t keep = plan_id_;
       plan_id_ = p.plan_id();
       Report(kPlanRejected, sim_time_, 0, 0, 0, why);
@@ -155,11 +156,16 @@ class Agent::Impl {
     for (auto& q : others_) {
       while (auto m = q->TryPopReceived()) {
         const int id = static_cast<int>(m->data.uav_id());
+        if (const std::string bad = CheckState(m->data); !bad.empty()) {
+          ++rejected_;
+          throttle_.Warning("state", "rejected " + bad);
+          continue;
+        }
         if (const std::string why = senders_.Check(id, m->writer.guidPrefix, AgentIdentity(id));
             !why.empty()) {
           ++rejected_;
-          std::fprintf(stderr, "agent %d: rejected a state for UAV %d: %s\n", o_.uav, id,
-                       why.c_str());
+          throttle_.Warning("state sender",
+                            "rejected a state for UAV " + std::to_string(id) + ": " + why);
           continue;
         }
         OnOther(m->data);
@@ -167,12 +173,7 @@ class Agent::Impl {
     }
   }
 
-  void OnOther(const msg::UavState_& m) {
-    if (const std::string why = CheckState(m); !why.empty()) {
-      ++rejected_;
-      std::fprintf(stderr, "agent %d: rejected %s\n", o_.uav, why.c_str());
-      return;
-    }
+  void OnOther(const msg::UavState_& m) {  // m passed CheckState and the sender check
     if (!flight_ || m.plan_id() != plan_id_ || m.phase() == kHolding) return;
     const double t = m.sim_time_s() - plan_.start_sim_time_s();
     if (t < 0 || t > flight_->duration_s() + 1e-9) return;
@@ -253,6 +254,7 @@ class Agent::Impl {
   std::uint64_t seq_ = 0;
   std::uint32_t plan_id_ = 0;
   std::uint64_t rejected_ = 0;
+  apiary::log::Throttle throttle_;
   eprosima::fastdds::dds::DataWriter* state_writer_ = nullptr;
   eprosima::fastdds::dds::DataWriter* report_writer_ = nullptr;
   msg::ControlPlan_ plan_;

@@ -160,6 +160,25 @@ TEST(DdsConvert, APlanWhoseCertificateFailedIsNeverFlown) {
             "(certified terminal error 185 m), a failed plan is never flown");
 }
 
+TEST(DdsConvert, APlanLooserThanTheAgentsOwnSeparationIsRefused) {
+  // The forged plan of issue 12 carried d_safe = 1 m; the agent's scenario says 5000 m.
+  const FormationProblem p(V5());
+  msg::ControlPlan_ m = GoodPlan(p);
+  m.d_safe_m(1);
+  EXPECT_EQ(CheckPlan(m, p.scenario(), 2),
+            "plan 4 for UAV 2: d_safe_m = 1: must be >= this agent's d_safe (5000 m): a plan may "
+            "tighten the separation, never loosen it");
+  m = GoodPlan(p);
+  m.d_comm_m(90000);
+  EXPECT_EQ(CheckPlan(m, p.scenario(), 2),
+            "plan 4 for UAV 2: d_comm_m = 90000: must be <= this agent's d_comm (45000 m): a plan "
+            "may tighten the range, never loosen it");
+  m = GoodPlan(p);
+  m.d_safe_m(6000);  // stricter: flown, and checked against 6000 m
+  m.d_comm_m(40000);
+  EXPECT_EQ(CheckPlan(m, p.scenario(), 2), "");
+}
+
 TEST(DdsConvert, PlanCarriesTheScheduleAndPasses) {
   const FormationProblem p(V5());
   const msg::ControlPlan_ m = GoodPlan(p);

@@ -22,6 +22,7 @@
 #include "apiary/dds/sample_queue.hpp"
 #include "apiary/dds/topics.hpp"
 #include "apiary/formation_problem.hpp"
+#include "apiary/log.hpp"
 #include "apiary_msgsPubSubTypes.h"
 
 namespace apiary::service {
@@ -188,21 +189,22 @@ class Planner::Impl {
       for (auto& [id, q] : states_) {
         while (auto received = q->TryPopReceived()) {
           const msg::UavState_* m = &received->data;
+          if (const std::string why = CheckState(*m);
+              !why.empty() || static_cast<int>(m->uav_id()) != id) {
+            ++rejected_;
+            throttle_.Warning("state",
+                              "rejected " + (why.empty() ? "state on UAV " + std::to_string(id) +
+                                                               "'s topic carries uav_id " +
+                                                               std::to_string(m->uav_id())
+                                                         : why));
+            continue;
+          }
           if (const std::string why =
                   state_senders_.Check(id, received->writer.guidPrefix, AgentIdentity(id));
               !why.empty()) {
             ++rejected_;
-            std::fprintf(stderr, "planner: rejected a state for UAV %d: %s\n", id, why.c_str());
-            continue;
-          }
-          if (const std::string why = CheckState(*m);
-              !why.empty() || static_cast<int>(m->uav_id()) != id) {
-            ++rejected_;
-            std::fprintf(stderr, "planner: rejected %s\n",
-                         why.empty() ? ("state on UAV " + std::to_string(id) +
-                                        "'s topic carries uav_id " + std::to_string(m->uav_id()))
-                                           .c_str()
-                                     : why.c_str());
+            throttle_.Warning("state sender",
+                              "rejected a state for UAV " + std::to_string(id) + ": " + why);
             continue;
           }
           if (m->phase() == kFlying) {
@@ -399,6 +401,7 @@ class Planner::Impl {
                                   static_cast<std::uint64_t>(getpid())) %
                                  1000000000u * 2u);
   std::uint64_t rejected_ = 0;
+  apiary::log::Throttle throttle_;
   std::optional<Certificate> last_certificate_;  // of this job's plan, once finished
   double search_t_ = 0;
 };

@@ -43,7 +43,8 @@ bool Worker::OnProblem(const msg::EvalProblem_& p) {
     return true;
   } catch (const std::exception& e) {
     ++rejected_;
-    log::Warning("rejected problem of job " + std::to_string(p.job_id()) + ": " + e.what());
+    throttle_.Warning("problem",
+                      "rejected problem of job " + std::to_string(p.job_id()) + ": " + e.what());
     return false;
   }
 }
@@ -54,7 +55,7 @@ std::optional<msg::EvalResult_> Worker::OnBatch(const msg::EvalBatch_& b) {
                               : "batch " + std::to_string(b.batch_id()) + ": no problem held yet";
   if (!why.empty()) {
     ++rejected_;
-    log::Warning("rejected " + why + " (" + std::to_string(rejected_) + " rejected so far)");
+    throttle_.Warning("batch", "rejected " + why);
     return std::nullopt;
   }
   const Eigen::Map<const CandidateBatch> X(b.candidates().data(), problem_->dimension(), b.count());

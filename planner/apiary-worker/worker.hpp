@@ -18,6 +18,7 @@
 #include "apiary/dds/node.hpp"
 #include "apiary/evaluator.hpp"
 #include "apiary/formation_problem.hpp"
+#include "apiary/log.hpp"
 #include "apiary_msgs.h"
 
 namespace apiary::service {
@@ -60,6 +61,7 @@ class Worker {
   std::uint32_t job_id_ = 0;
   std::unique_ptr<BatchEvaluator> evaluator_;
   std::uint64_t evaluated_ = 0, rejected_ = 0;
+  log::Throttle throttle_;
   std::vector<Objective> out_;
 };
 

@@ -16,16 +16,21 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "FAIL ($case): $*"; for f in "$tmp"/*.log; do echo "--- $f"; tail -n 20 "$f"; done; exit 1; }
 
+# With $dep set (a deployment from scripts/apiary-security.sh), every process is secured.
+sec() { [ -n "${dep:-}" ] && echo "--security $dep/$1" || true; }
 start_agents() {  # start_agents ID...
   for id in "$@"; do
+    # shellcheck disable=SC2046
     "$bin/apiary-agent" --scenario "$scenario" --uav "$id" --domain "$domain" --max-wall-s 120 \
-      > "$tmp/agent$id.log" 2>&1 &
+      $(sec "agent$id") > "$tmp/agent$id.log" 2>&1 &
     pids+=($!)
   done
 }
 start_workers() {  # start_workers N
   for w in $(seq 1 "$1"); do
-    "$bin/apiary-worker" --name "worker$w" --domain "$domain" > "$tmp/worker$w.log" 2>&1 &
+    # shellcheck disable=SC2046
+    "$bin/apiary-worker" --name "worker$w" --domain "$domain" $(sec "worker-worker$w") \
+      > "$tmp/worker$w.log" 2>&1 &
     pids+=($!)
     eval "worker${w}_pid=$!"
   done
@@ -85,6 +90,30 @@ case $case in
     grep -o "chunks .* duplicate" "$tmp/planner.out" || true
     echo "plan after kill -9 of a worker is byte-identical"
     ;;
+  restart)
+    # A worker killed with -9 and restarted under its name at once: the planner sees the new
+    # pid, re-sends what the dead one held, and never waits out the chunk timeout.
+    start_workers 2; start_agents 1 2 3 4 5; evals=60000 plan "$tmp/ref.json" 2; stop_all
+    start_workers 2; start_agents 1 2 3 4 5
+    ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 60000 --starts 1 --seed 3 \
+        --threads 1 --progress never --min-workers 2 --worker-wait-s 15 --output "$tmp/restarted.json" \
+        > "$tmp/planner.out" 2> "$tmp/planner.log"; echo $? > "$tmp/planner.rc" ) &
+    planner_job=$!
+    for _ in $(seq 1 200); do grep -q "holds job" "$tmp/worker2.log" 2>/dev/null && break; sleep 0.05; done
+    sleep 0.3
+    kill -9 "$worker2_pid"
+    "$bin/apiary-worker" --name worker2 --domain "$domain" > "$tmp/worker2-again.log" 2>&1 &
+    pids+=($!)
+    echo "killed worker2 (pid $worker2_pid) mid-run and restarted it as pid $!"
+    wait "$planner_job"
+    [ "$(cat "$tmp/planner.rc")" = 0 ] || fail "planner exited with $(cat "$tmp/planner.rc")"
+    cat "$tmp/planner.out" >> "$tmp/planner.log"
+    grep -q "worker 'worker2' restarted (pid $worker2_pid -> " "$tmp/planner.log" || fail "planner did not see the restart"
+    grep "restarted (pid" "$tmp/planner.log"
+    grep -q "did not answer batch" "$tmp/planner.log" && fail "the planner waited out a chunk timeout"
+    [ "$(core "$tmp/ref.json")" = "$(core "$tmp/restarted.json")" ] || fail "plan differs after the restart"
+    echo "plan after a worker's kill -9 and restart is byte-identical; no chunk timeout"
+    ;;
   missing)
     start_agents 1 2 3 5
     set +e
@@ -133,6 +162,86 @@ case $case in
     fi
     grep -q "target_offsets_m has 3 values: must have 3 per UAV (15) or none" "$tmp/bad.log" || fail "$(cat "$tmp/bad.log")"
     cat "$tmp/bad.log"
+    ;;
+  forge)
+    # Plain mode: a rogue participant forges results for every batch it can read (J = 0),
+    # a "leaving" announcement for worker1, UAV 3's holding state, and a plan for UAV 2.
+    start_workers 1; start_agents 1 2 3 4 5; plan "$tmp/ref.json" 1; stop_all
+    start_workers 1; start_agents 1 2 3 4 5
+    "$bin/apiary-inject" --attack rogue --scenario "$scenario" --domain "$domain" --uav 2 \
+      --state-uav 3 --worker worker1 --seconds 8 > "$tmp/rogue.out" 2> "$tmp/rogue.log" &
+    rogue=$!
+    sleep 1
+    plan "$tmp/forged.json" 1
+    wait "$rogue" || fail "rogue exited with $?"
+    cat "$tmp/rogue.out"
+    grep -q "rogue: writer rt/apiary/eval/result: created, [1-9]" "$tmp/rogue.out" \
+      || fail "the rogue raced no result (the test did not attack)"
+    grep -q "rejected a result from 'worker1': batch [0-9]* was sent to worker 'worker1': a result from another participant is refused" \
+      "$tmp/planner.log" || fail "planner accepted a forged result"
+    forged=$(grep -o "forged results [0-9]*" "$tmp/planner.out" | grep -o "[0-9]*$")
+    [ "${forged:-0}" -gt 0 ] || fail "forged results not counted"
+    grep -q "rejected a worker announcement: worker = 'worker1' (pid 4242) from another participant" \
+      "$tmp/planner.log" || fail "planner accepted the spoofed leaving announcement"
+    grep -q "rejected a state for UAV 3: sent by 'rogue'" "$tmp/planner.log" || fail "forged state for UAV 3 accepted"
+    grep -q "rejected plan 777: sent by 'rogue': only 'planner' may send it" "$tmp/agent2.log" \
+      || fail "agent 2 did not refuse the forged plan"
+    grep -q "accepted plan 777" "$tmp/agent2.log" && fail "agent 2 flew the forged plan"
+    [ "$(core "$tmp/ref.json")" = "$(core "$tmp/forged.json")" ] || fail "plan differs under forged samples"
+    echo "forged results counted: $forged; the plan is byte-identical to the run without the rogue"
+    ;;
+  secure)
+    # DDS Security on: a rogue without credentials, and one holding worker1's credentials,
+    # attack a secured swarm that serves a genuine ground-station request.
+    dep="$tmp/deployment"
+    "$src/scripts/apiary-security.sh" create "$dep" --uavs 1,2,3,4,5 --workers worker1 > /dev/null
+    start_workers 1; start_agents 1 2 3 4 5
+    # shellcheck disable=SC2046
+    "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --starts 1 --progress never \
+      --threads 1 --min-workers 1 --worker-wait-s 15 $(sec planner) > "$tmp/planner.out" 2> "$tmp/planner.log" &
+    pids+=($!)
+    "$bin/apiary-inject" --attack rogue --scenario "$scenario" --domain "$domain" --uav 2 --state-uav 3 \
+      --worker worker1 --seconds 14 > "$tmp/rogue-plain.out" 2> "$tmp/rogue-plain.log" &
+    rogue_plain=$!
+    "$bin/apiary-inject" --attack rogue --scenario "$scenario" --domain "$domain" --uav 2 --state-uav 3 \
+      --worker worker1 --seconds 14 --name planner --security "$dep/worker-worker1" \
+      > "$tmp/rogue-worker.out" 2> "$tmp/rogue-worker.log" &
+    rogue_worker=$!
+    sleep 2
+    timeout 90 "$bin/apiary-station" --domain "$domain" --security "$dep/station" request --id 7 \
+      --evals 20000 --seed 2 > "$tmp/station.log" 2>&1 || fail "station request failed: $(cat "$tmp/station.log")"
+    grep -q "status job .* done" "$tmp/station.log" || fail "no done status"
+    wait "$rogue_plain" || fail "rogue (no credentials) exited with $?"
+    wait "$rogue_worker" || fail "rogue (worker credentials) exited with $?"
+    echo "--- rogue without credentials"; cat "$tmp/rogue-plain.out"
+    echo "--- rogue with worker1's credentials, named 'planner'"; cat "$tmp/rogue-worker.out"
+    # Without credentials: it matched nobody, read nothing.
+    grep -q "samples$" "$tmp/rogue-plain.out" || fail "rogue printed no reader lines"
+    ! grep -q "created, [1-9][0-9]* samples" "$tmp/rogue-plain.out" || fail "the rogue without credentials read samples"
+    ! grep -q "[1-9][0-9]* matched" "$tmp/rogue-plain.out" || fail "a reader matched the rogue without credentials"
+    # With a worker's credentials: no grant to read plans, states or status, nor to write
+    # plans, states or requests; its results and announcements reach the planner, which
+    # refuses them (not the participant worker1 is bound to).
+    for t in uav2/plan planner/status uav2/state; do
+      grep -q "rogue: reader rt/apiary/$t: denied" "$tmp/rogue-worker.out" || fail "worker credentials could read $t"
+    done
+    for t in uav2/plan uav3/state formation/request; do
+      grep -q "rogue: writer rt/apiary/$t: denied" "$tmp/rogue-worker.out" || fail "worker credentials could write $t"
+    done
+    grep -q "rejected a result from 'worker1': batch [0-9]* was sent to worker 'worker1': a result from another participant" \
+      "$tmp/planner.log" || fail "no forged result seen by the planner (expected: rejected)"
+    grep -q "rejected a worker announcement: worker = 'worker1' (pid 4242) from another participant" \
+      "$tmp/planner.log" || fail "spoofed announcement not rejected"
+    # What the swarm did: request 7 served, 666 never seen; agents flew only the planner's plan.
+    grep -q "formation request 666" "$tmp/planner.log" && fail "the forged request reached the planner"
+    for id in 1 2 3 4 5; do
+      for _ in $(seq 1 100); do grep -q "accepted plan" "$tmp/agent$id.log" && break; sleep 0.05; done
+      [ "$(grep -c "accepted plan" "$tmp/agent$id.log")" = 1 ] || fail "agent $id accepted $(grep -c "accepted plan" "$tmp/agent$id.log") plans"
+      grep -q "rejected" "$tmp/agent$id.log" && fail "agent $id saw a forged sample: $(grep rejected "$tmp/agent$id.log")"
+    done
+    grep -q "accepted plan 777" "$tmp/agent2.log" && fail "agent 2 flew the forged plan"
+    grep -q "Security is OFF" "$tmp/planner.log" && fail "the planner ran in plain mode"
+    echo "secured swarm: the rogues read nothing they had no grant for, reached no agent, and their results were refused"
     ;;
   *) fail "unknown case" ;;
 esac

@@ -54,7 +54,7 @@ void FarmEvaluator::Poll() {
     const auto& from = received->writer.guidPrefix;
     auto reject = [&](const std::string& why) {
       ++stats_.rejected;
-      log::Warning("rejected a worker announcement: " + why);
+      throttle_.Warning("announcement", "rejected a worker announcement: " + why);
     };
     if (!IsValidWorkerName(a.worker())) {
       reject("worker = '" + a.worker() + "': must be 1-64 of [A-Za-z0-9_-]");
@@ -276,7 +276,8 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       if (!problem_text.empty()) {
         ++stats_.rejected;
         if (forged) ++stats_.forged;
-        log::Warning("rejected a result from '" + r.worker() + "': " + problem_text);
+        throttle_.Warning(forged ? "forged result" : "result",
+                          "rejected a result from '" + r.worker() + "': " + problem_text);
       }
       received = results_.TryPopReceived();
     }

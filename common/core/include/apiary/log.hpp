@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 
 namespace apiary::log {
@@ -21,5 +22,27 @@ inline void Debug(const std::string& m) { Write(Level::kDebug, m); }
 inline void Info(const std::string& m) { Write(Level::kInfo, m); }
 inline void Warning(const std::string& m) { Write(Level::kWarning, m); }
 inline void Error(const std::string& m) { Write(Level::kError, m); }
+
+// Warnings that a peer on the network can cause (rejected samples): the first `first` of
+// each kind are logged, then one in `every` with the running count, so that a flood of
+// forged samples is counted without flooding the log. Not thread-safe: one per thread.
+class Throttle {
+ public:
+  explicit Throttle(long first = 5, long every = 1000) : first_(first), every_(every) {}
+  void Warning(const std::string& kind, const std::string& message) {
+    const long n = ++counts_[kind];
+    if (n <= first_) {
+      log::Warning(message + (n == first_ ? " (further ones of this kind: 1 in " +
+                                                std::to_string(every_) + " logged)"
+                                          : ""));
+    } else if (n % every_ == 0) {
+      log::Warning(message + " (" + std::to_string(n) + " of this kind so far)");
+    }
+  }
+
+ private:
+  long first_, every_;
+  std::map<std::string, long> counts_;
+};
 
 }  // namespace apiary::log

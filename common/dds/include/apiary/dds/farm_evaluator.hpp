@@ -26,6 +26,7 @@
 #include "apiary/dds/node.hpp"
 #include "apiary/dds/sample_queue.hpp"
 #include "apiary/evaluator.hpp"
+#include "apiary/log.hpp"
 
 namespace apiary::dds {
 
@@ -94,6 +95,7 @@ class FarmEvaluator final : public BatchEvaluator {
   std::uint32_t job_id_ = 0;
   std::uint64_t next_batch_id_ = 1;
   FarmStats stats_;
+  log::Throttle throttle_;
   std::unique_ptr<BatchEvaluator> local_;
 };
 
