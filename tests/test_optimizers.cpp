@@ -105,13 +105,23 @@ TEST_P(EachOptimizer, StaysInsideTheBounds) {
   }
 }
 
-TEST_P(EachOptimizer, EvaluationBudgetStopsWithinOneBatch) {
+TEST_P(EachOptimizer, AnEvaluationBudgetIsNeverExceeded) {
+  // 1003 is no multiple of any batch size here; 7 is smaller than every first batch; and a
+  // first batch of 5000 candidates (issue 12: onlookers far above the budget) is cut too.
   const TestFunctionProblem f(TestFunction::kSphere, 4);
   SerialEvaluator ev;
-  const RunResult r = RunOne(GetParam(), f, 1, Budget::Evaluations(1000), ev);
-  EXPECT_GE(r.evaluations, 1000);
-  EXPECT_LT(r.evaluations, 1000 + 40);  // no batch of SmallSettings exceeds 40
-  EXPECT_EQ(r.trace.back().evaluations, r.evaluations);
+  OptimizerSettings wide = SmallSettings();
+  wide.abc.food_sources = wide.abc.onlookers = wide.pso.particles = wide.ga.population = 5000;
+  wide.hpsoga.pso = wide.pso;
+  wide.hpsoga.ga = wide.ga;
+  for (const auto& [budget, settings] :
+       {std::pair{1003LL, SmallSettings()}, std::pair{7LL, SmallSettings()},
+        std::pair{2000LL, wide}}) {
+    const RunResult r = RunOne(GetParam(), f, 1, Budget::Evaluations(budget), ev, settings);
+    EXPECT_EQ(r.evaluations, budget) << GetParam();
+    EXPECT_EQ(r.trace.back().evaluations, r.evaluations) << GetParam();
+    EXPECT_TRUE(std::isfinite(r.best.J)) << GetParam() << ": the best is an evaluated candidate";
+  }
 }
 
 TEST_P(EachOptimizer, TellRejectsAWronglySizedBatch) {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "algorithms.hpp"
@@ -128,32 +129,51 @@ RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evalu
   r.seed = seed;
   std::vector<Objective> results;
   int recorded_cycle = -1;
+  const bool by_evals = budget.kind == Budget::Kind::kEvaluations;
+  long long made = 0;  // evaluations actually made (the optimiser counts whole batches)
   auto done = [&] {
-    if (!opt.has_best()) return false;  // always evaluate the initial population
-    return budget.kind == Budget::Kind::kCycles ? opt.cycles() >= budget.amount
-                                                : opt.evaluations() >= budget.amount;
+    if (!opt.has_best()) return false;  // always evaluate (part of) the initial population
+    return by_evals ? made >= budget.amount : opt.cycles() >= budget.amount;
   };
+  // An evaluation budget is honoured exactly: of a batch that would overshoot it, only the
+  // first candidates it still pays for are evaluated (at least one, so that an optimiser
+  // always has a best); the others are told J = +inf, "never evaluated", and the run ends.
+  Objective unevaluated;
+  unevaluated.J = unevaluated.J1 = unevaluated.J2 = unevaluated.J3 =
+      std::numeric_limits<double>::infinity();
+  unevaluated.T = std::numeric_limits<double>::infinity();
+  unevaluated.in_model = false;
+  std::vector<Objective> part;
   std::chrono::steady_clock::duration in_optimizer{0};
   while (!done()) {
     const auto a0 = std::chrono::steady_clock::now();
     const CandidateBatch& X = opt.Ask();
     const auto a1 = std::chrono::steady_clock::now();
-    evaluator.Evaluate(problem, X, results);
+    const long long cols = X.cols();
+    const long long pay = by_evals ? std::min(cols, std::max(1LL, budget.amount - made)) : cols;
+    if (pay == cols) {
+      evaluator.Evaluate(problem, X, results);
+    } else {
+      evaluator.Evaluate(problem, X.leftCols(pay), part);
+      results.assign(static_cast<std::size_t>(cols), unevaluated);
+      std::copy(part.begin(), part.end(), results.begin());
+    }
+    made += pay;
     const auto t1 = std::chrono::steady_clock::now();
     opt.Tell(results);
     in_optimizer += (a1 - a0) + (std::chrono::steady_clock::now() - t1);
     if (opt.cycles() != recorded_cycle && opt.has_best()) {
       recorded_cycle = opt.cycles();
-      r.trace.push_back({opt.cycles(), opt.evaluations(), opt.best()});
+      r.trace.push_back({opt.cycles(), made, opt.best()});
       if (progress) progress(r.trace.back());
     }
   }
-  if (r.trace.empty() || r.trace.back().evaluations != opt.evaluations()) {
-    r.trace.push_back({opt.cycles(), opt.evaluations(), opt.best()});
+  if (r.trace.empty() || r.trace.back().evaluations != made) {
+    r.trace.push_back({opt.cycles(), made, opt.best()});
   }
   r.best_x = opt.best_x();
   r.best = opt.best();
-  r.evaluations = opt.evaluations();
+  r.evaluations = made;
   r.cycles = opt.cycles();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.optimizer_s = std::chrono::duration<double>(in_optimizer).count();

@@ -204,9 +204,10 @@ struct RunResult {
 
 using ProgressFn = std::function<void(const TracePoint&)>;
 
-// Runs ask/tell until the budget is spent. An evaluation budget is checked between
-// batches, so the last batch may overshoot it by less than one batch; the result counts
-// the evaluations actually made.
+// Runs ask/tell until the budget is spent. An evaluation budget is never exceeded: the
+// batch that would overshoot it is evaluated only as far as the budget pays (at least one
+// candidate), its other candidates are told J = +inf, and the run ends. The result, and
+// every trace point, count the evaluations actually made.
 RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evaluator,
                    const Budget& budget, std::uint64_t seed, const ProgressFn& progress = {});
 
