@@ -1,8 +1,10 @@
 // apiary-agent: one simulated UAV that flies Apiary plans over DDS (role: agent.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <new>
 
 #include "agent.hpp"
+#include "apiary/check.hpp"
 #include "apiary/config.hpp"
 #include "apiary/process/log_sink.hpp"
 #include "apiary/process/signals.hpp"
@@ -18,6 +20,9 @@ int main(int argc, char** argv) {
     InstallStopHandlers();
     Agent agent(o, apiary::LoadScenarioFile(o.scenario));
     return agent.Run(StopRequested());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "apiary-agent: error: %s\n", apiary::kOutOfMemory);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "apiary-agent: error: %s\n", e.what());
     return 1;

@@ -124,6 +124,20 @@ TEST_P(EachOptimizer, AnEvaluationBudgetIsNeverExceeded) {
   }
 }
 
+TEST(Optimizers, AStateLargerThanTheMachineIsAClearErrorNotABadAlloc) {
+  // D = 2,000,000: CMA-ES's covariance alone would be 32 TB.
+  const TestFunctionProblem f(TestFunction::kSphere, 2'000'000);
+  try {
+    MakeOptimizer("cmaes", SmallSettings(), f, 1);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("optimizer 'cmaes' on D = 2000000 decision variables "
+                                         "needs about"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_P(EachOptimizer, TellRejectsAWronglySizedBatch) {
   const TestFunctionProblem f(TestFunction::kSphere, 4);
   auto opt = MakeOptimizer(GetParam(), SmallSettings(), f, 1);

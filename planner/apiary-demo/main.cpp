@@ -2,7 +2,9 @@
 // the demo succeeded.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <new>
 
+#include "apiary/check.hpp"
 #include "apiary/process/signals.hpp"
 #include "demo.hpp"
 
@@ -18,6 +20,9 @@ int main(int argc, char** argv) {
     const DemoOutcome outcome = Demo(o).Run(StopRequested());
     outcome.Print(stdout);
     return outcome.ok() ? 0 : 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "apiary-demo: error: %s\n", apiary::kOutOfMemory);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "apiary-demo: error: %s\n", e.what());
     return 1;

@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <new>
 #include <thread>
 
 #include "apiary/app/bench_support.hpp"
 #include "apiary/app/result_json.hpp"
+#include "apiary/check.hpp"
 #include "apiary/config.hpp"
 #include "apiary/dds/farm_evaluator.hpp"
 #include "apiary/process/child_process.hpp"
@@ -113,6 +115,9 @@ int main(int argc, char** argv) {
                                 {"overhead_ms_per_batch", overhead_ms},
                                 {"round_trip_ms", latency_ms}});
     }
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "apiary-farm-bench: error: %s\n", apiary::kOutOfMemory);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "apiary-farm-bench: error: %s\n", e.what());
     return 1;

@@ -2,7 +2,9 @@
 // (role: planner.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <new>
 
+#include "apiary/check.hpp"
 #include "apiary/config.hpp"
 #include "apiary/process/log_sink.hpp"
 #include "apiary/process/signals.hpp"
@@ -19,6 +21,9 @@ int main(int argc, char** argv) {
     InstallStopHandlers();
     Planner planner(o, apiary::LoadScenarioFile(o.scenario));
     return planner.Run(StopRequested());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "apiary-planner: error: %s\n", apiary::kOutOfMemory);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "apiary-planner: error: %s\n", e.what());
     return 1;

@@ -1,7 +1,9 @@
 // apiary-station: a minimal ground station (role: station.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <new>
 
+#include "apiary/check.hpp"
 #include "apiary/dds/cli.hpp"
 #include "apiary/process/signals.hpp"
 #include "station.hpp"
@@ -52,6 +54,9 @@ int main(int argc, char** argv) {
     req.budget_evaluations(evals);
     req.seed(seed);
     return station.Request(req, timeout, StopRequested());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "apiary-station: error: %s\n", apiary::kOutOfMemory);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "apiary-station: error: %s\n", e.what());
     return 1;

@@ -1,7 +1,9 @@
 // apiary-worker: evaluates the planner's candidate batches over DDS (role: worker.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <new>
 
+#include "apiary/check.hpp"
 #include "apiary/dds/cli.hpp"
 #include "apiary/process/log_sink.hpp"
 #include "apiary/process/signals.hpp"
@@ -26,6 +28,9 @@ int main(int argc, char** argv) {
     InstallStopHandlers();
     Worker worker(o);
     worker.Run(StopRequested());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "apiary-worker: error: %s\n", apiary::kOutOfMemory);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "apiary-worker: error: %s\n", e.what());
     return 1;

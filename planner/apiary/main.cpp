@@ -2,7 +2,9 @@
 // optimisers on benchmark functions, and measures the kernel.
 #include <cstdio>
 #include <exception>
+#include <new>
 
+#include "apiary/check.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
@@ -19,6 +21,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "apiary: error: %s\n", apiary::kOutOfMemory);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "apiary: error: %s\n", e.what());
     return 1;

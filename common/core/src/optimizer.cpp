@@ -1,5 +1,7 @@
 #include "apiary/optimizer.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -111,7 +113,53 @@ std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const Optimize
                                          const Problem& problem, std::uint64_t seed) {
   ValidateSettings(s);
   for (const OptimizerEntry& e : OptimizerRegistry()) {
-    if (e.name == name) return e.make(s, problem, seed);
+    if (e.name != name) continue;
+    // The memory its state needs, before any is allocated: a clear error naming the
+    // settings instead of a bare std::bad_alloc (issue 12's fuzzing found ten).
+    const double D = problem.dimension();
+    const double abc = static_cast<double>(s.abc.food_sources) + s.abc.onlookers;
+    const double pso = 3.0 * s.pso.particles, ga = 2.0 * s.ga.population;
+    const double cmaes_lambda =
+        s.cmaes.population > 0 ? s.cmaes.population : 4 + std::floor(3 * std::log(D));
+    const double cmaes = 2 * cmaes_lambda + 3 * D;  // candidates, and the D x D matrices / D
+    double rows = 0;
+    std::string what;
+    if (name == "abc" || name == "mabc") {
+      rows = abc;
+      what = "abc.food_sources + abc.onlookers = " + FormatNumber(abc);
+    } else if (name == "pso") {
+      rows = pso;
+      what = "pso.particles = " + std::to_string(s.pso.particles);
+    } else if (name == "ga") {
+      rows = ga;
+      what = "ga.population = " + std::to_string(s.ga.population);
+    } else if (name == "hpsoga") {
+      rows = 3.0 * s.hpsoga.pso.particles + 2.0 * s.hpsoga.ga.population;
+      what = "hpsoga's pso.particles and ga.population";
+    } else if (name == "cmaes" || name == "best") {
+      rows = cmaes;
+      what = "CMA-ES with lambda = " + FormatNumber(cmaes_lambda) + " and its D x D covariance";
+    } else if (name == "hybrid") {
+      rows = abc + cmaes;
+      what = "the ABC populations and CMA-ES's D x D covariance";
+    }
+    const double bytes = rows * D * sizeof(double);
+    const double physical =
+        static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+    if (physical > 0 && bytes > physical) {
+      throw std::invalid_argument(
+          "optimizer '" + name + "' on D = " + FormatNumber(D) +
+          " decision variables needs about " + FormatNumber(std::round(bytes / 1e9)) + " GB (" +
+          what + "): more than this machine's " + FormatNumber(std::round(physical / 1e9)) +
+          " GB; reduce the population or cptd.segments");
+    }
+    try {
+      return e.make(s, problem, seed);
+    } catch (const std::bad_alloc&) {
+      throw std::invalid_argument("optimizer '" + name + "' on D = " + FormatNumber(D) +
+                                  ": out of memory allocating its state (" + what +
+                                  "); reduce the population or cptd.segments");
+    }
   }
   std::string all;
   for (const auto& n : OptimizerNames()) all += (all.empty() ? "" : ", ") + n;

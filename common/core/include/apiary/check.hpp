@@ -51,4 +51,12 @@ void IntGe(const std::string& field, long long v, long long lo);
 void That(bool ok, const std::string& field, const std::string& value, const std::string& rule);
 
 }  // namespace check
+
+// What a process says when an allocation fails outside any check (its main catches
+// std::bad_alloc): what is large, and what to reduce.
+inline const char* kOutOfMemory =
+    "out of memory: this run needs more memory than the process could get. The large "
+    "allocations are the optimiser's candidate batch (population x (3 N n_p + 1) values), "
+    "CMA-ES's (3 N n_p + 1)^2 covariance, and trajectory samples (segments x RK4 steps); "
+    "reduce the population, cptd.segments or the UAV count (docs/configuration.md)";
 }  // namespace apiary
