@@ -132,7 +132,7 @@ class Agent::Impl {
     }
     if (!why.empty()) {
       ++rejected_;
-      throttle_.Warning("plan", "rejected " + why);
+      throttle_.Warning("", "rejected " + why);
       const std::uint32_t keep = plan_id_;
       plan_id_ = p.plan_id();
       Report(kPlanRejected, sim_time_, 0, 0, 0, why);
@@ -158,14 +158,13 @@ class Agent::Impl {
         const int id = static_cast<int>(m->data.uav_id());
         if (const std::string bad = CheckState(m->data); !bad.empty()) {
           ++rejected_;
-          throttle_.Warning("state", "rejected " + bad);
+          throttle_.Warning("", "rejected " + bad);
           continue;
         }
         if (const std::string why = senders_.Check(id, m->writer.guidPrefix, AgentIdentity(id));
             !why.empty()) {
           ++rejected_;
-          throttle_.Warning("state sender",
-                            "rejected a state for UAV " + std::to_string(id) + ": " + why);
+          throttle_.Warning("", "rejected a state for UAV " + std::to_string(id) + ": " + why);
           continue;
         }
         OnOther(m->data);

@@ -192,19 +192,18 @@ class Planner::Impl {
           if (const std::string why = CheckState(*m);
               !why.empty() || static_cast<int>(m->uav_id()) != id) {
             ++rejected_;
-            throttle_.Warning("state",
-                              "rejected " + (why.empty() ? "state on UAV " + std::to_string(id) +
-                                                               "'s topic carries uav_id " +
-                                                               std::to_string(m->uav_id())
-                                                         : why));
+            throttle_.Warning(
+                "", "rejected " +
+                        (why.empty() ? "state on UAV " + std::to_string(id) +
+                                           "'s topic carries uav_id " + std::to_string(m->uav_id())
+                                     : why));
             continue;
           }
           if (const std::string why =
                   state_senders_.Check(id, received->writer.guidPrefix, AgentIdentity(id));
               !why.empty()) {
             ++rejected_;
-            throttle_.Warning("state sender",
-                              "rejected a state for UAV " + std::to_string(id) + ": " + why);
+            throttle_.Warning("", "rejected a state for UAV " + std::to_string(id) + ": " + why);
             continue;
           }
           if (m->phase() == kFlying) {

@@ -43,7 +43,7 @@ bool Worker::OnProblem(const msg::EvalProblem_& p) {
     return true;
   } catch (const std::exception& e) {
     ++rejected_;
-    throttle_.Warning("problem",
+    throttle_.Warning("",
                       "rejected problem of job " + std::to_string(p.job_id()) + ": " + e.what());
     return false;
   }
@@ -55,7 +55,7 @@ std::optional<msg::EvalResult_> Worker::OnBatch(const msg::EvalBatch_& b) {
                               : "batch " + std::to_string(b.batch_id()) + ": no problem held yet";
   if (!why.empty()) {
     ++rejected_;
-    throttle_.Warning("batch", "rejected " + why);
+    throttle_.Warning("", "rejected " + why);
     return std::nullopt;
   }
   const Eigen::Map<const CandidateBatch> X(b.candidates().data(), problem_->dimension(), b.count());

@@ -36,6 +36,7 @@ FarmEvaluator::~FarmEvaluator() {
 
 void FarmEvaluator::SetProblem(const FormationProblem& problem, std::uint32_t job_id) {
   job_id_ = job_id;
+  sent_.clear();
   msg::EvalProblem_ m = ProblemToMsg(problem.scenario(), job_id, problem.kernel());
   if (!problem_writer_->write(&m)) throw DdsError("cannot write the evaluation problem");
 }
@@ -54,7 +55,7 @@ void FarmEvaluator::Poll() {
     const auto& from = received->writer.guidPrefix;
     auto reject = [&](const std::string& why) {
       ++stats_.rejected;
-      throttle_.Warning("announcement", "rejected a worker announcement: " + why);
+      throttle_.Warning("", "rejected a worker announcement: " + why);
     };
     if (!IsValidWorkerName(a.worker())) {
       reject("worker = '" + a.worker() + "': must be 1-64 of [A-Za-z0-9_-]");
@@ -146,13 +147,8 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
     c.count = std::min(size, m - first);
     chunks.push_back(c);
   }
-  struct Sent {
-    int chunk = 0;
-    std::string worker;
-    eprosima::fastrtps::rtps::GuidPrefix_t participant;
-    bool answered = false;
-  };
-  std::map<std::uint64_t, Sent> by_batch;  // every batch id sent in this call
+  const std::uint64_t call = ++calls_;
+  auto& by_batch = sent_;  // every batch id of this job (the recent ones), by id
   int remaining = static_cast<int>(chunks.size());
   auto no_worker_since = Clock::now();
 
@@ -210,7 +206,8 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       c.sent = now;
       ++best->inflight;
       by_batch[c.batch_id] =
-          Sent{static_cast<int>(&c - chunks.data()), best_name, best->participant, false};
+          Sent{call, static_cast<int>(&c - chunks.data()), best_name, best->participant, false};
+      while (by_batch.size() > kRememberedBatches) by_batch.erase(by_batch.begin());
       ++stats_.chunks_sent;
       stats_.workers_used.insert(best_name);
     }
@@ -249,35 +246,39 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       bool forged = false;
       if (problem_text.empty()) {
         Sent& sent = it->second;
-        Chunk& c = chunks[sent.chunk];
         if (received->writer.guidPrefix != sent.participant || r.worker() != sent.worker) {
           forged = true;
           problem_text = "batch " + std::to_string(r.batch_id()) + " was sent to worker '" +
                          sent.worker + "': a result from another participant is refused";
-        } else if (static_cast<int>(r.first_index()) != c.first ||
+        } else if (sent.answered) {
+          problem_text = "batch " + std::to_string(r.batch_id()) + " answered twice";
+        } else if (sent.call != call) {
+          sent.answered = true;
+          ++stats_.duplicates;  // a late answer to a chunk that an earlier call re-sent
+        } else if (const Chunk& c = chunks[sent.chunk];
+                   static_cast<int>(r.first_index()) != c.first ||
                    static_cast<int>(r.count()) != c.count) {
           problem_text = "first_index/count = " + std::to_string(r.first_index()) + "/" +
                          std::to_string(r.count()) + ": batch was " + std::to_string(c.first) +
                          "/" + std::to_string(c.count);
-        } else if (sent.answered) {
-          problem_text = "batch " + std::to_string(r.batch_id()) + " answered twice";
-        } else if (c.done) {
-          sent.answered = true;
-          ++stats_.duplicates;  // a re-sent chunk answered twice: the first answer stands
         } else {
           sent.answered = true;
-          for (int k = 0; k < c.count; ++k) out[c.first + k] = ResultAt(r, k);
-          c.done = true;
-          --remaining;
-          if (!c.worker.empty()) workers_[c.worker].inflight--;
-          c.worker.clear();
+          Chunk& chunk = chunks[sent.chunk];
+          if (chunk.done) {
+            ++stats_.duplicates;  // a re-sent chunk answered twice: the first answer stands
+          } else {
+            for (int k = 0; k < chunk.count; ++k) out[chunk.first + k] = ResultAt(r, k);
+            chunk.done = true;
+            --remaining;
+            if (!chunk.worker.empty()) workers_[chunk.worker].inflight--;
+            chunk.worker.clear();
+          }
         }
       }
       if (!problem_text.empty()) {
         ++stats_.rejected;
         if (forged) ++stats_.forged;
-        throttle_.Warning(forged ? "forged result" : "result",
-                          "rejected a result from '" + r.worker() + "': " + problem_text);
+        throttle_.Warning("", "rejected a result from '" + r.worker() + "': " + problem_text);
       }
       received = results_.TryPopReceived();
     }

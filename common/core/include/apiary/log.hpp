@@ -29,8 +29,15 @@ inline void Error(const std::string& m) { Write(Level::kError, m); }
 class Throttle {
  public:
   explicit Throttle(long first = 5, long every = 1000) : first_(first), every_(every) {}
+  // `kind` groups the messages counted together; empty: the message with its digits
+  // removed (so "batch 17: ..." and "batch 18: ..." are one kind, other reasons another).
   void Warning(const std::string& kind, const std::string& message) {
-    const long n = ++counts_[kind];
+    std::string key = kind;
+    if (key.empty()) {
+      for (char c : message)
+        if (c < '0' || c > '9') key += c;
+    }
+    const long n = ++counts_[key];
     if (n <= first_) {
       log::Warning(message + (n == first_ ? " (further ones of this kind: 1 in " +
                                                 std::to_string(every_) + " logged)"

@@ -81,6 +81,18 @@ class FarmEvaluator final : public BatchEvaluator {
     std::uint32_t pid = 0;
     std::uint64_t generation = 0;  // +1 on each restart: chunks sent before are lost
   };
+  // A batch sent for the current job: to whom, and whether it was answered. Kept beyond
+  // the Evaluate call that sent it (the most recent kRememberedBatches), so that a late
+  // answer is told apart from a forged one.
+  struct Sent {
+    std::uint64_t call = 0;  // the Evaluate call that sent it
+    int chunk = 0;           // its chunk in that call
+    std::string worker;
+    eprosima::fastrtps::rtps::GuidPrefix_t participant;
+    bool answered = false;
+  };
+  static constexpr std::size_t kRememberedBatches = 65536;
+
   void Poll();  // drain announcements, update liveness
   bool Ready(const Worker& w) const;
 
@@ -94,6 +106,8 @@ class FarmEvaluator final : public BatchEvaluator {
   std::map<std::string, Worker> workers_;
   std::uint32_t job_id_ = 0;
   std::uint64_t next_batch_id_ = 1;
+  std::uint64_t calls_ = 0;
+  std::map<std::uint64_t, Sent> sent_;
   FarmStats stats_;
   log::Throttle throttle_;
   std::unique_ptr<BatchEvaluator> local_;
