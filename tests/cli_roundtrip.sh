@@ -91,6 +91,19 @@ expect_error "ovf.json: not valid JSON: number overflow" \
 # YAML nested too deep: a reason, not "bad file".
 /usr/bin/python3 -c "open('$tmp/deep.yaml','w').write('a: ' + '['*5000 + ']'*5000 + chr(10))"
 expect_error "deep.yaml:1: not valid YAML: nested 500 levels deep" "$apiary" plan --scenario "$tmp/deep.yaml"
+# Found by fuzzing: a cycle budget that overflowed the hybrid's share; a 3000-digit value
+# echoed whole in the error.
+sed 's/^  evaluations: 100000 .*/  cycles: 9223372036854775807/' "$src/config/optimizers/apiary.yaml" > "$tmp/cyc.yaml"
+expect_error "budget.cycles = 9223372036854775807: must lie in [0, 100000000]" \
+  "$apiary" plan --scenario "$v5" --preset "$tmp/cyc.yaml"
+/usr/bin/python3 - "$v5" "$tmp/long.yaml" << 'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+open(sys.argv[2], "w").write(re.sub(r"gravity_mps2: [0-9.]+", "gravity_mps2: " + "9" * 3000, text))
+PY
+expect_error "airframe.gravity_mps2 = '9999999999999999999999999999999999999999... (3000 characters)'" \
+  "$apiary" plan --scenario "$tmp/long.yaml"
+[ "$(wc -c < "$tmp/err")" -lt 400 ] || fail "the error echoes the 3000-digit value"
 "$apiary" functions --function ackley --optimizer abc --dim 5 --cycles 20 > "$tmp/f.txt"
 grep -q "abc on ackley" "$tmp/f.txt" || fail "functions printed no summary"
 for sub in plan evaluate functions bench; do "$apiary" $sub --help > /dev/null; done

@@ -57,6 +57,21 @@ TEST(DdsConvert, MalformedProblemsAreRejected) {
   m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.nonphysical_mode(3);
   EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
+  // Fuzzing (issue 12): a problem of 4500 UAVs x 10000 segments reached the worker, which
+  // would have allocated decision vectors of 1.35e8 values per candidate.
+  m = ProblemToMsg(V5(), 1, Kernel::kScalar);
+  m.segments(10000);
+  for (std::uint32_t k = 6; k <= 70; ++k) {  // 70 UAVs: 3 * 70 * 10000 + 1 > 1e6
+    m.uav_ids().push_back(k);
+    for (int j = 0; j < 6; ++j) m.initial_states().push_back(j == 3 ? 200 : 1000.0 * k);
+    for (int j = 0; j < 3; ++j) m.target_offsets_m().push_back(1000.0 * k);
+  }
+  try {
+    ProblemFromMsg(m);
+    ADD_FAILURE() << "accepted";
+  } catch (const ValidationError& e) {
+    EXPECT_EQ(e.field(), "cptd.segments") << e.what();
+  }
 }
 
 msg::EvalBatch_ GoodBatch() {
@@ -179,6 +194,20 @@ TEST(DdsConvert, APlanLooserThanTheAgentsOwnSeparationIsRefused) {
   EXPECT_EQ(CheckPlan(m, p.scenario(), 2), "");
 }
 
+TEST(DdsConvert, APlanStartingBeyondTheClocksResolutionIsRefused) {
+  // Fuzzing (issue 12): start_sim_time_s = 1e17 made the agent's schedule t += 0.5 stand
+  // still (1e17 + 0.5 == 1e17), a hang.
+  const FormationProblem p(V5());
+  msg::ControlPlan_ m = GoodPlan(p);
+  m.start_sim_time_s(1e17);
+  EXPECT_EQ(CheckPlan(m, p.scenario(), 2),
+            "plan 4 for UAV 2: start_sim_time_s = 1e+17: must lie in [-1e9, 1e9]");
+  m = GoodPlan(p);
+  m.time_scale(1e300);
+  EXPECT_EQ(CheckPlan(m, p.scenario(), 2),
+            "plan 4 for UAV 2: time_scale = 1e+300: must lie in (0, 10000]");
+}
+
 TEST(DdsConvert, PlanCarriesTheScheduleAndPasses) {
   const FormationProblem p(V5());
   const msg::ControlPlan_ m = GoodPlan(p);
@@ -216,7 +245,7 @@ TEST(DdsConvert, MalformedPlansAreRejected) {
   EXPECT_EQ(CheckPlan(m, s, 2), "plan 4 for UAV 2: dt_p_s = 500: must lie in [1, 100]");
   m = GoodPlan(p);
   m.time_scale(0);
-  EXPECT_EQ(CheckPlan(m, s, 2), "plan 4 for UAV 2: time_scale = 0: must be > 0");
+  EXPECT_EQ(CheckPlan(m, s, 2), "plan 4 for UAV 2: time_scale = 0: must lie in (0, 10000]");
 }
 
 TEST(DdsTopics, NamesAndWorkerNameRule) {

@@ -163,7 +163,7 @@ std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const Optimize
   }
   std::string all;
   for (const auto& n : OptimizerNames()) all += (all.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("optimizer = '" + name + "': must be one of " + all);
+  throw std::invalid_argument("optimizer = '" + Abbreviate(name) + "': must be one of " + all);
 }
 
 RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evaluator,

@@ -65,6 +65,11 @@ void Scenario::Validate() const {
 
   That(num_uavs() >= 2, "uavs", std::to_string(num_uavs()) + " UAVs",
        "a formation needs at least 2 UAVs");
+  That(num_uavs() <= 1000, "uavs", std::to_string(num_uavs()) + " UAVs",
+       "at most 1000 UAVs (the pair checks grow as N^2)");
+  That(3LL * num_uavs() * cptd.segments + 1 <= 1000000, "cptd.segments",
+       std::to_string(cptd.segments) + " with " + std::to_string(num_uavs()) + " UAVs",
+       "the decision vector 3 N n_p + 1 must have at most 1,000,000 values");
   That(centre_index >= 0 && centre_index < num_uavs(), "centre_uav",
        std::to_string(centre_index + 1), "must be the id of one of the scenario's UAVs");
   std::set<int> ids;

@@ -334,7 +334,14 @@ std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id)
   for (const auto& x : scalars) {
     if (!std::isfinite(x.v)) return at + ": " + x.name + " = " + Num(x.v) + ": must be finite";
   }
-  if (!(m.time_scale() > 0)) return at + ": time_scale = " + Num(m.time_scale()) + ": must be > 0";
+  if (!(m.time_scale() > 0 && m.time_scale() <= 10000)) {
+    return at + ": time_scale = " + Num(m.time_scale()) + ": must lie in (0, 10000]";
+  }
+  // Simulated times beyond 1e9 s (32 years) lose the sub-second resolution an agent's
+  // publication schedule needs (at 1e17 s, t + 0.5 == t: the agent would never advance).
+  if (std::fabs(m.start_sim_time_s()) > 1e9) {
+    return at + ": start_sim_time_s = " + Num(m.start_sim_time_s()) + ": must lie in [-1e9, 1e9]";
+  }
   if (!m.certificate_passed()) {
     return at +
            ": certificate_passed = false: the planner's certificate failed (certified "

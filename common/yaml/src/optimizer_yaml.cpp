@@ -20,10 +20,12 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
   if (p.cycles.has_value() == p.evaluations.has_value()) {
     r.Fail("budget", "must give exactly one of cycles or evaluations");
   }
-  if (p.cycles && *p.cycles < 0)
-    budget.Fail("cycles", "= " + std::to_string(*p.cycles) + ": must be >= 0");
-  if (p.evaluations && *p.evaluations < 1) {
-    budget.Fail("evaluations", "= " + std::to_string(*p.evaluations) + ": must be >= 1");
+  // The same bounds as --cycles and --evals (run_options.cpp).
+  if (p.cycles && (*p.cycles < 0 || *p.cycles > 100000000LL))
+    budget.Fail("cycles", "= " + std::to_string(*p.cycles) + ": must lie in [0, 100000000]");
+  if (p.evaluations && (*p.evaluations < 1 || *p.evaluations > 100000000000LL)) {
+    budget.Fail("evaluations",
+                "= " + std::to_string(*p.evaluations) + ": must lie in [1, 100000000000]");
   }
   budget.Finish();
 
@@ -40,7 +42,7 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
       char* end = nullptr;
       const double d = std::strtod(v.c_str(), &end);
       if (v.empty() || end != v.c_str() + v.size()) {
-        a.Fail(key, "= '" + v +
+        a.Fail(key, "= '" + Abbreviate(v) +
                         "': must be a number in (0, 1] or 'paper' (Eq. 24: 1/D for mr_min, 2/D for "
                         "mr_max)");
       }

@@ -7,8 +7,10 @@
 namespace apiary::detail {
 namespace {
 
+std::string Abbrev(const std::string& text) { return Abbreviate(text); }
+
 std::string Show(const YAML::Node& n) {
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsScalar()) return "'" + Abbrev(n.Scalar()) + "'";
   if (n.IsSequence()) return "a list";
   if (n.IsMap()) return "a mapping";
   return "null";
@@ -35,7 +37,7 @@ void SourceMap::Fail(int line, const std::string& message) const {
 void SourceMap::Fail(const ValidationError& e) const {
   auto it = texts.find(e.field());
   if (it == texts.end() || e.value().empty()) Fail(LineOf(e.field()), e.what());
-  Fail(LineOf(e.field()), e.field() + " = " + it->second + ": " + e.rule());
+  Fail(LineOf(e.field()), e.field() + " = " + Abbrev(it->second) + ": " + e.rule());
 }
 
 YAML::Node ParseYaml(const std::string& text, const SourceMap& source) {
@@ -175,7 +177,7 @@ std::vector<YamlReader> YamlReader::SeqOfMaps(const std::string& key) {
 void YamlReader::Finish() const {
   std::map<std::string, int> seen;  // key -> line
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string key = it->first.Scalar();
+    const std::string key = Abbrev(it->first.Scalar());
     const int line = it->first.Mark().line + 1;
     if (auto [at, fresh] = seen.emplace(key, line); !fresh) {
       source_->Fail(line, Field(key) + " is given twice (first on line " +

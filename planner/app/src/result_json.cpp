@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include "apiary/app/finish_plan.hpp"
+#include "apiary/check.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -137,7 +138,7 @@ Eigen::VectorXd DecisionVectorFromJson(const json& doc, const Problem& problem,
   Eigen::VectorXd x(D);
   for (int j = 0; j < D; ++j) {
     const std::string at = "decision_vector[" + std::to_string(j) + "]";
-    if (!v[j].is_number()) fail(at + " = " + v[j].dump() + ": must be a number");
+    if (!v[j].is_number()) fail(at + " = " + Abbreviate(v[j].dump()) + ": must be a number");
     x[j] = v[j].get<double>();
     if (!std::isfinite(x[j])) {
       fail(at + " = " +

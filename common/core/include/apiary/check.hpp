@@ -52,6 +52,14 @@ void That(bool ok, const std::string& field, const std::string& value, const std
 
 }  // namespace check
 
+// A value as given, cut to a few dozen characters for an error message: an error names
+// the value, it does not echo a megabyte of it.
+inline std::string Abbreviate(const std::string& text) {
+  constexpr std::size_t kMax = 40;
+  if (text.size() <= kMax) return text;
+  return text.substr(0, kMax) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
 // What a process says when an allocation fails outside any check (its main catches
 // std::bad_alloc): what is large, and what to reduce.
 inline const char* kOutOfMemory =
