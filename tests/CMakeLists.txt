@@ -27,6 +27,9 @@ gtest_discover_tests(role_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 add_test(NAME docs_paths COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_paths.sh ${PROJECT_SOURCE_DIR})
 
+add_test(NAME security_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_script.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(security_script PROPERTIES TIMEOUT 60)
+
 add_test(NAME cli_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_roundtrip.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_roundtrip PROPERTIES TIMEOUT 120)
