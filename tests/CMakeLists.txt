@@ -50,3 +50,10 @@ endforeach()
 
 add_test(NAME reproduce_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_quick.sh $<TARGET_FILE:apiary>)
 set_tests_properties(reproduce_quick PROPERTIES TIMEOUT 300)
+
+# libFuzzer targets (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DAPIARY_FUZZ=ON, or
+# scripts/fuzz.sh (tests/fuzz/README.md).
+option(APIARY_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(APIARY_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -71,7 +71,8 @@ void Scenario::Validate() const {
        std::to_string(cptd.segments) + " with " + std::to_string(num_uavs()) + " UAVs",
        "the decision vector 3 N n_p + 1 must have at most 1,000,000 values");
   That(centre_index >= 0 && centre_index < num_uavs(), "centre_uav",
-       std::to_string(centre_index + 1), "must be the id of one of the scenario's UAVs");
+       std::to_string(static_cast<long long>(centre_index) + 1),
+       "must be the id of one of the scenario's UAVs");
   std::set<int> ids;
   for (int i = 0; i < num_uavs(); ++i) {
     const UavSpec& u = uavs[i];
