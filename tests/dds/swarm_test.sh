@@ -47,6 +47,22 @@ plan() {  # plan OUT WORKERS [extra planner args]
     > "$tmp/planner.out" 2> "$tmp/planner.log" || fail "planner exited with $?"
   cat "$tmp/planner.out" >> "$tmp/planner.log"
 }
+plan_bg() {  # plan_bg OUT WORKERS: a 60,000-evaluation plan in the background (planner_job)
+  ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 60000 --starts 1 --seed 3 \
+      --threads 1 --progress never --min-workers "$2" --worker-wait-s 15 --output "$1" \
+      > "$tmp/planner.out" 2> "$tmp/planner.log"; echo $? > "$tmp/planner.rc" ) &
+  planner_job=$!
+}
+kill_worker2_mid_run() {  # once the optimisation is under way
+  for _ in $(seq 1 200); do grep -q "holds job" "$tmp/worker2.log" 2>/dev/null && break; sleep 0.05; done
+  sleep 0.3
+  kill -9 "$worker2_pid"
+}
+wait_plan_bg() {
+  wait "$planner_job"
+  [ "$(cat "$tmp/planner.rc")" = 0 ] || fail "planner exited with $(cat "$tmp/planner.rc")"
+  cat "$tmp/planner.out" >> "$tmp/planner.log"
+}
 # The deterministic part of a plan file: decision vector and objective, as text.
 core() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(json.dumps([d['decision_vector'], d['objective']]))" "$1"; }
 
@@ -73,18 +89,10 @@ case $case in
     # A long enough run (60,000 evaluations) that the kill lands mid-run.
     start_workers 3; start_agents 1 2 3 4 5; evals=60000 plan "$tmp/ref.json" 3; stop_all
     start_workers 3; start_agents 1 2 3 4 5
-    ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 60000 --starts 1 --seed 3 \
-        --threads 1 --progress never --min-workers 3 --worker-wait-s 15 --output "$tmp/killed.json" \
-        > "$tmp/planner.out" 2> "$tmp/planner.log"; echo $? > "$tmp/planner.rc" ) &
-    planner_job=$!
-    # Kill worker2 once the optimisation is under way.
-    for _ in $(seq 1 200); do grep -q "holds job" "$tmp/worker2.log" 2>/dev/null && break; sleep 0.05; done
-    sleep 0.3
-    kill -9 "$worker2_pid"
+    plan_bg "$tmp/killed.json" 3
+    kill_worker2_mid_run
     echo "killed worker2 (pid $worker2_pid) mid-run"
-    wait "$planner_job"
-    [ "$(cat "$tmp/planner.rc")" = 0 ] || fail "planner exited with $(cat "$tmp/planner.rc")"
-    cat "$tmp/planner.out" >> "$tmp/planner.log"
+    wait_plan_bg
     grep -q "worker 'worker2' silent" "$tmp/planner.log" || fail "planner never noticed the dead worker"
     [ "$(core "$tmp/ref.json")" = "$(core "$tmp/killed.json")" ] || fail "plan differs after a worker died"
     grep -o "chunks .* duplicate" "$tmp/planner.out" || true
@@ -95,19 +103,12 @@ case $case in
     # pid, re-sends what the dead one held, and never waits out the chunk timeout.
     start_workers 2; start_agents 1 2 3 4 5; evals=60000 plan "$tmp/ref.json" 2; stop_all
     start_workers 2; start_agents 1 2 3 4 5
-    ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 60000 --starts 1 --seed 3 \
-        --threads 1 --progress never --min-workers 2 --worker-wait-s 15 --output "$tmp/restarted.json" \
-        > "$tmp/planner.out" 2> "$tmp/planner.log"; echo $? > "$tmp/planner.rc" ) &
-    planner_job=$!
-    for _ in $(seq 1 200); do grep -q "holds job" "$tmp/worker2.log" 2>/dev/null && break; sleep 0.05; done
-    sleep 0.3
-    kill -9 "$worker2_pid"
+    plan_bg "$tmp/restarted.json" 2
+    kill_worker2_mid_run
     "$bin/apiary-worker" --name worker2 --domain "$domain" > "$tmp/worker2-again.log" 2>&1 &
     pids+=($!)
     echo "killed worker2 (pid $worker2_pid) mid-run and restarted it as pid $!"
-    wait "$planner_job"
-    [ "$(cat "$tmp/planner.rc")" = 0 ] || fail "planner exited with $(cat "$tmp/planner.rc")"
-    cat "$tmp/planner.out" >> "$tmp/planner.log"
+    wait_plan_bg
     grep -q "worker 'worker2' restarted (pid $worker2_pid -> " "$tmp/planner.log" || fail "planner did not see the restart"
     grep "restarted (pid" "$tmp/planner.log"
     grep -q "did not answer batch" "$tmp/planner.log" && fail "the planner waited out a chunk timeout"
