@@ -57,6 +57,10 @@ TEST(DdsConvert, MalformedProblemsAreRejected) {
   m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.nonphysical_mode(3);
   EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
+  // Fuzzing (issue 12): centre_index 2^31-1 overflowed int in the check's message (UBSan).
+  m = ProblemToMsg(V5(), 1, Kernel::kScalar);
+  m.centre_index(0x7fffffffu);
+  EXPECT_THROW(ProblemFromMsg(m), ValidationError);
   // Fuzzing (issue 12): a problem of 4500 UAVs x 10000 segments reached the worker, which
   // would have allocated decision vectors of 1.35e8 values per candidate.
   m = ProblemToMsg(V5(), 1, Kernel::kScalar);

@@ -157,7 +157,11 @@ class Deployment {
                                     "--uavs", uavs};
       if (!names.empty()) argv.insert(argv.end(), {"--workers", names});
       ChildProcess pki("apiary-security", argv, logs + "/security.log");
-      while (!pki.Exited()) std::this_thread::sleep_for(20ms);
+      const auto give_up = std::chrono::steady_clock::now() + 60s;
+      while (!pki.Exited() && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(20ms);
+      }
+      if (!pki.Exited()) pki.Stop();
       if (pki.exit_code() != 0) {
         throw std::runtime_error("--security auto: scripts/apiary-security.sh failed (see " + logs +
                                  "/security.log)");
