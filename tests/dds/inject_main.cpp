@@ -155,7 +155,8 @@ std::vector<T> Foreign(Tap<T>& tap, const eprosima::fastrtps::rtps::GuidPrefix_t
 
 int Rogue(const Options& o) {
   const apiary::Scenario sc = apiary::LoadScenarioFile(o.scenario);
-  Node node({o.domain, Network::kLoopback, "", o.name, o.security});
+  // The taps (their queues are the readers' listeners) before the node: the node deletes
+  // its readers first, so no callback reaches a destroyed queue on the way out.
   Tap<msg::ControlPlan_> plans_in, plan_out;
   Tap<msg::PlannerStatus_> status_in;
   Tap<msg::UavState_> states_in, state_out;
@@ -163,6 +164,7 @@ int Rogue(const Options& o) {
   Tap<msg::FormationRequest_> request_out;
   Tap<msg::EvalResult_> result_out;
   Tap<msg::WorkerAnnounce_> announce_out;
+  Node node({o.domain, Network::kLoopback, "", o.name, o.security});
   OpenReader<msg::ControlPlan_PubSubType>(node, plans_in, PlanTopic(o.uav), kLatchedReader);
   OpenReader<msg::PlannerStatus_PubSubType>(node, status_in, kStatusTopic, kLatchedReader);
   OpenReader<msg::UavState_PubSubType>(node, states_in, StateTopic(o.uav), kStateReader);
