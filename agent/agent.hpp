@@ -1,20 +1,24 @@
-// The agent role: one simulated UAV.
+// The agent role: one simulated UAV in simulated time that never stops (docs/closed-loop.md).
 //
-// Holds its scenario start state (simulation paused) and publishes it on
-// rt/apiary/uav<ID>/state; on a valid plan from rt/apiary/uav<ID>/plan it integrates the
-// plan with its own finer RK4, waits for the plan's start time, and flies it in
-// accelerated simulated time, publishing its state at --rate-hz of simulated time. It
-// watches every other UAV's state and reports on rt/apiary/uav<ID>/report: the plan
-// accepted or rejected (malformed plans are never flown), each d_safe / d_comm breach as
-// it begins, and on arrival its terminal formation error relative to the centre UAV.
+// From --start-sim-s on (default: its own start) the UAV flies: holding (trimmed straight
+// flight) until a plan's start, each plan's revision from its start time and from where the
+// UAV really is, holding again after the last one ends. It integrates its true dynamics
+// (with the seeded disturbances of --disturbance / --wind-mps etc.) on the accuracy
+// reference's grid and publishes what its sensor measures on rt/apiary/uav<ID>/state, at
+// --rate-hz of simulated time. It takes plans from rt/apiary/uav<ID>/plan only from its
+// planner, refuses older revisions and plans whose start time has passed, watches every
+// other UAV's state (breaches, liveness) and reports on rt/apiary/uav<ID>/report.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <string>
 
+#include "apiary/flight.hpp"
 #include "apiary/scenario.hpp"
+#include "flight.hpp"
 
 namespace apiary::service {
 
@@ -23,9 +27,15 @@ struct AgentOptions {
   int uav = 0;
   int domain = 0;
   std::string network = "loopback", qos;
-  std::string security;       // identity directory (docs/security.md); empty: plain mode
-  double rate_hz = 2.0;       // state samples per simulated second while flying
-  double hold_rate_hz = 5.0;  // state samples per wall second while holding
+  std::string security;  // identity directory (docs/security.md); empty: plain mode
+  SimClock clock;
+  // Simulated time at which the UAV is at its scenario start state (NaN: the agent's own
+  // start). Started later, it begins where holding from there has brought it.
+  double start_sim_s = std::numeric_limits<double>::quiet_NaN();
+  double rate_hz = 10.0;    // state samples per simulated second
+  double liveness_s = 2.0;  // wall seconds without a UAV's state before it is reported lost
+  agent::Disturbances disturbances;
+  std::string truth_log;  // CSV of the true state at every integration step ("": none)
   bool exit_after_arrival = false;
   double max_wall_s = 0;  // 0: run until stopped
   // The planner this agent flies for: its participant name, and with security on its
@@ -35,6 +45,8 @@ struct AgentOptions {
 
 // Registers every option of apiary-agent on `app`, bound to `o`.
 void RegisterAgentOptions(CLI::App& app, AgentOptions& o);
+// --disturbance LEVEL and the options that override its values (--wind-mps, ...).
+void AddDisturbanceOptions(CLI::App& app, agent::Disturbances& d);
 
 class Agent {
  public:

@@ -27,7 +27,7 @@ target_link_libraries(apiary_worker_role PUBLIC apiary_dds PRIVATE apiary_warnin
 add_executable(apiary-worker apiary-worker/main.cpp)
 target_link_libraries(apiary-worker PRIVATE apiary_worker_role apiary_process CLI11::CLI11 apiary_warnings)
 
-add_library(apiary_planner_role apiary-planner/planner.cpp)
+add_library(apiary_planner_role apiary-planner/planner.cpp apiary-planner/tracker.cpp)
 target_include_directories(apiary_planner_role PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apiary-planner)
 target_link_libraries(apiary_planner_role PUBLIC apiary_dds apiary_app PRIVATE apiary_warnings)
 add_executable(apiary-planner apiary-planner/main.cpp)

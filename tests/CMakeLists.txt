@@ -37,7 +37,8 @@ set_tests_properties(cli_roundtrip PROPERTIES TIMEOUT 120)
 # Multi-process DDS integration tests: loopback only, one domain each, bounded in time.
 add_executable(apiary-inject dds/inject_main.cpp)
 target_link_libraries(apiary-inject PRIVATE apiary_dds apiary_yaml CLI11::CLI11 apiary_warnings)
-set(APIARY_SWARM_CASES demo workers kill restart missing inject request forge secure)
+set(APIARY_SWARM_CASES demo workers kill restart missing inject request forge secure revision closedloop
+    lost)
 # Domains <= 100 keep the RTPS ports below Linux's ephemeral range (32768+), see docs/dds.md.
 set(APIARY_SWARM_DOMAIN 61)
 foreach(case IN LISTS APIARY_SWARM_CASES)

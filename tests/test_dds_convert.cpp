@@ -7,6 +7,7 @@
 #include "apiary/config.hpp"
 #include "apiary/dds/convert.hpp"
 #include "apiary/dds/topics.hpp"
+#include "apiary/flight.hpp"
 #include "flight.hpp"
 #include "test_support.hpp"
 
@@ -205,7 +206,7 @@ TEST(DdsConvert, APlanStartingBeyondTheClocksResolutionIsRefused) {
   msg::ControlPlan_ m = GoodPlan(p);
   m.start_sim_time_s(1e17);
   EXPECT_EQ(CheckPlan(m, p.scenario(), 2),
-            "plan 4 for UAV 2: start_sim_time_s = 1e+17: must lie in [-1e9, 1e9]");
+            "plan 4 for UAV 2: start_sim_time_s = 1e+17: must lie in [-1e12, 1e12]");
   m = GoodPlan(p);
   m.time_scale(1e300);
   EXPECT_EQ(CheckPlan(m, p.scenario(), 2),
@@ -229,8 +230,15 @@ TEST(DdsConvert, MalformedPlansAreRejected) {
   EXPECT_EQ(CheckPlan(m, s, 3), "plan 4 for UAV 2: uav_id = 2: this agent is UAV 3");
   m.roll_rad().pop_back();
   EXPECT_EQ(CheckPlan(m, s, 2),
-            "plan 4 for UAV 2: has 5/5/4 thrust/load-factor/roll values: must have 5 each (the "
-            "scenario's segments)");
+            "plan 4 for UAV 2: has 5/5/4 thrust/load-factor/roll values: must have the same "
+            "number each, 1 to 5 (the scenario's segments)");
+  for (auto* v : {&m.thrust_n(), &m.load_factor(), &m.roll_rad()}) v->assign(6, 1.0);
+  EXPECT_EQ(CheckPlan(m, s, 2),
+            "plan 4 for UAV 2: has 6/6/6 thrust/load-factor/roll values: must have the same "
+            "number each, 1 to 5 (the scenario's segments)");
+  m = GoodPlan(p);  // a revision: the 2 segments left
+  for (auto* v : {&m.thrust_n(), &m.load_factor(), &m.roll_rad()}) v->resize(2);
+  EXPECT_EQ(CheckPlan(m, s, 2), "");
   m = GoodPlan(p);
   m.load_factor()[2] = 25;
   EXPECT_EQ(
@@ -262,28 +270,126 @@ TEST(DdsTopics, NamesAndWorkerNameRule) {
   EXPECT_FALSE(IsValidWorkerName(std::string(65, 'a')));
 }
 
-TEST(AgentFlight, FinerIntegratorAgreesWithThePlannerRollout) {
+TEST(AgentFlight, APlanFlownInContinuousTimeIsTheCertificatesRollout) {
+  // Holding from t = -3.3 s, the plan from t = 0: the flight of the plan is the certificate's
+  // reference rollout (the same grid, the same arithmetic).
   const FormationProblem p(V5());
   const Eigen::VectorXd x = testing::UniformPlan(p, 60000, 1.3, 0.4, 15);
-  const Trajectory planned = p.Simulate(x);
-  const ControlPlan plan = p.Decode(x);
   const Scenario& s = p.scenario();
-  agent::Flight f(s.uavs[0].initial, plan.dt_p_s, plan.controls[0], s.airframe, s.objective.limits,
-                  s.cptd.substeps * 8);
-  EXPECT_DOUBLE_EQ(f.duration_s(), 75);
-  EXPECT_FALSE(f.left_model_at().has_value());
-  const UavState a = f.At(75), b = planned.states[0].back();
-  EXPECT_LT(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z), 1.0);  // metres, after 75 s
-  const UavState mid = f.At(37.5), start = f.At(-3);
-  EXPECT_GT(std::hypot(mid.x - start.x, mid.y - start.y), 1000);
-  EXPECT_EQ(start.x, s.uavs[0].initial.x);  // clamped to the start
+  const ControlPlan plan = p.Decode(x);
+  const Trajectory ref = p.Simulate(x, ReferenceSteps(s, plan.dt_p_s));
+  const UavState& s0 = s.uavs[0].initial;
+  // Where holding from t = -3.3 s brings the UAV at t = 0 is its start state 3.3 s later.
+  UavFlight hold(s, 0, s0, 0.0);
+  hold.AdvanceExactlyTo(3.3);
+  EXPECT_NEAR(hold.state().y - s0.y, 200 * 3.3, 1e-6);  // level, heading +y, 200 m/s
+  EXPECT_NEAR(hold.state().v, 200, 1e-9);
+  UavFlight f(s, 0, s0, -3.3);
+  f.Schedule({7, 0.0, plan.dt_p_s, plan.controls[0]});
+  f.AdvanceTo(0.0);
+  ASSERT_NEAR(f.time(), 0.0, 1e-12);
+  EXPECT_NEAR(f.state().y - s0.y, 200 * 3.3, 1e-6);
+  // From t = 0 on the plan, from where the UAV really is: shift the reference by the hold.
+  f.AdvanceTo(75.0);
+  EXPECT_EQ(f.active(), nullptr);  // ended: holding again
+  const UavState a = f.state(), b = ref.states[0].back();
+  EXPECT_NEAR(a.x - b.x, 0, 1e-6);
+  EXPECT_NEAR(a.y - b.y, 200 * 3.3, 1e-6);
+  EXPECT_NEAR(a.z - b.z, 0, 1e-6);
+  EXPECT_NEAR(a.v, b.v, 1e-9);
 }
 
-TEST(AgentFlight, NoticesAPlanThatLeavesTheModel) {
+TEST(AgentFlight, ARevisionTakesOverAtItsStartWithoutAJump) {
   const Scenario s = V5();
-  agent::Flight f(s.uavs[0].initial, 10, {{1000, 20, 0}}, s.airframe, s.objective.limits, 100);
-  ASSERT_TRUE(f.left_model_at().has_value());
-  EXPECT_LT(*f.left_model_at(), 5);
+  const UavState s0 = s.uavs[2].initial;
+  const double F = 0.5 * s.airframe.drag_factor() * 200 * 200 + 30000;
+  UavFlight f(s, 2, s0, 0.0);
+  f.Schedule({1, 0.0, 10.0, std::vector<Control>(5, {F, 1.2, 0.3})});
+  f.AdvanceTo(20.0);
+  ASSERT_NE(f.active(), nullptr);
+  EXPECT_EQ(f.active()->key, 1u);
+  // Revision 2 from t = 25 s, scheduled before it starts.
+  std::vector<std::pair<double, UavState>> steps;
+  f.Schedule({2, 25.0, 5.0, std::vector<Control>(3, {F, 1.0, -0.2})});
+  f.AdvanceTo(30.0, [&](double t, const UavState& x) { steps.emplace_back(t, x); });
+  EXPECT_EQ(f.active()->key, 2u);
+  // No jump: every step moves the UAV by at most v h (+ margin), time only forwards.
+  for (std::size_t k = 1; k < steps.size(); ++k) {
+    const double h = steps[k].first - steps[k - 1].first;
+    ASSERT_GT(h, 0);
+    const auto &p = steps[k - 1].second, &q = steps[k].second;
+    EXPECT_LT(std::hypot(q.x - p.x, q.y - p.y, q.z - p.z), 1.2 * std::max(p.v, q.v) * h + 1e-6);
+  }
+  // Exactly at 25 s there is a step (the switch) and the flight from there is revision 2 from
+  // that state.
+  const auto at25 = std::find_if(steps.begin(), steps.end(),
+                                 [](const auto& e) { return std::abs(e.first - 25.0) < 1e-9; });
+  ASSERT_NE(at25, steps.end());
+  UavFlight g(s, 2, at25->second, 25.0);
+  g.Schedule({2, 25.0, 5.0, std::vector<Control>(3, {F, 1.0, -0.2})});
+  g.AdvanceTo(30.0);
+  EXPECT_NEAR(std::hypot(g.state().x - f.state().x, g.state().y - f.state().y), 0, 1e-9);
+  // A plan that has already ended cannot be scheduled.
+  EXPECT_THROW(f.Schedule({3, 0.0, 1.0, std::vector<Control>(5, {F, 1.0, 0})}),
+               std::invalid_argument);
+}
+
+TEST(AgentFlight, AConstantWindShiftsTheGroundTrackOnly) {
+  const Scenario s = V5();
+  UavFlight calm(s, 0, s.uavs[0].initial, 0.0), windy(s, 0, s.uavs[0].initial, 0.0);
+  TrueConditions c;
+  c.wind = [](double, double) { return std::array<double, 3>{5, -3, 0}; };
+  windy.SetConditions(c);
+  const std::vector<Control> u(5, {50000, 1.5, 0.5});
+  calm.Schedule({1, 1.0, 8.0, u});
+  windy.Schedule({1, 1.0, 8.0, u});
+  calm.AdvanceTo(50.0);
+  windy.AdvanceTo(50.0);
+  EXPECT_NEAR(windy.state().x - calm.state().x, 5 * 50, 1e-6);
+  EXPECT_NEAR(windy.state().y - calm.state().y, -3 * 50, 1e-6);
+  EXPECT_NEAR(windy.state().v, calm.state().v, 1e-9);
+}
+
+TEST(AgentFlight, DisturbancesAreSeededAndValidated) {
+  agent::Disturbances d = agent::Disturbances::Level("moderate");
+  d.seed = 7;
+  agent::Sensor a(d, 3), b(d, 3), c(d, 4);
+  const UavState x{100, 200, 300, 200, 0, 0};
+  int same = 0, dropped = 0;
+  for (int k = 0; k < 200; ++k) {
+    const auto p = a.Measure(x), q = b.Measure(x), r = c.Measure(x);
+    ASSERT_EQ(p.has_value(), q.has_value());
+    if (p) {
+      EXPECT_EQ(p->x, q->x);  // same seed, same UAV: the same draws
+    }
+    if (p && r && p->x == r->x) ++same;
+    if (!p) ++dropped;
+  }
+  EXPECT_EQ(same, 0);  // another UAV: other draws
+  EXPECT_GT(dropped, 0);
+  EXPECT_LT(dropped, 40);  // 5% of 200
+  d.drop = 1.0;
+  try {
+    d.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "--drop = 1: must be in [0, 1) (a probability)");
+  }
+  EXPECT_THROW(agent::Disturbances::Level("hurricane"), std::invalid_argument);
+  EXPECT_FALSE(agent::Disturbances::Level("none").any());
+}
+
+TEST(AgentFlight, RevisionsOnlyGoForwardAndNeverBackInTime) {
+  EXPECT_EQ(agent::CheckRevision(0, 0, 5, 1, 10.0, 3.0), "");   // the first plan
+  EXPECT_EQ(agent::CheckRevision(5, 1, 5, 2, 20.0, 12.0), "");  // the next revision
+  EXPECT_EQ(agent::CheckRevision(5, 2, 7, 1, 20.0, 12.0), "");  // a new job
+  EXPECT_EQ(agent::CheckRevision(5, 2, 5, 1, 20.0, 12.0),
+            "job 5 revision 1 is stale: this UAV has job 5 revision 2; revisions only go forward");
+  EXPECT_EQ(agent::CheckRevision(5, 2, 5, 2, 20.0, 12.0),
+            "job 5 revision 2 is stale: this UAV has job 5 revision 2; revisions only go forward");
+  EXPECT_EQ(agent::CheckRevision(5, 2, 5, 3, 11.5, 12.0),
+            "job 5 revision 3: its start time t = 11.5 s has passed (this UAV is at t = 12 s): "
+            "never back in time");
 }
 
 TEST(AgentFlight, BreachMonitorReportsEachBreachOnce) {

@@ -4,9 +4,11 @@
 
 #include "apiary/config.hpp"
 #include "apiary/dds/convert.hpp"
+#include "apiary/rng.hpp"
 #include "demo.hpp"
 #include "planner.hpp"
 #include "station.hpp"
+#include "tracker.hpp"
 #include "worker.hpp"
 
 namespace apiary::service {
@@ -130,13 +132,50 @@ TEST(DemoRole, SucceedsOnlyWhenEveryAgentArrivedWithoutBreach) {
   EXPECT_FALSE(o.ok());
 }
 
+TEST(PlannerTracker, PredictsAFlyingUavAlongItsPlanAndSmoothsTheNoise) {
+  const Scenario s = V5();
+  const std::vector<Control> u(5, {60000, 1.2, 0.2});
+  const TimedPlan plan{11, 0.0, 12.0, u};
+  // The truth: UAV index 1 flies the plan from t = 0.
+  UavFlight truth(s, 1, s.uavs[1].initial, -5.0);
+  truth.Schedule(plan);
+  StateTracker exact(s, 10.0), noisy(s, 10.0);
+  exact.AddPlan(1, plan);
+  noisy.AddPlan(1, plan);
+  Rng rng(5);
+  double next = -5.0;
+  truth.AdvanceTo(30.0, [&](double t, const UavState& x) {
+    if (t + 1e-9 < next) return;
+    next += 0.1;
+    const bool flying = truth.active() != nullptr;
+    exact.Add(1, {t, x, flying ? 11u : 0u, flying});
+    UavState z = x;
+    z.x += 10 * rng.Normal();
+    z.y += 10 * rng.Normal();
+    z.z += 10 * rng.Normal();
+    noisy.Add(1, {t, z, flying ? 11u : 0u, flying});
+  });
+  UavFlight ahead = truth;
+  ahead.AdvanceExactlyTo(45.0);
+  const UavState want = ahead.state();
+  const UavState got = exact.Predict(1, 45.0);
+  EXPECT_LT(std::hypot(got.x - want.x, got.y - want.y, got.z - want.z), 1e-6);
+  const UavState est = noisy.Predict(1, 45.0);
+  // 10 m of noise per axis, 100 samples: a few metres (one sample alone: ~17 m).
+  EXPECT_LT(std::hypot(est.x - want.x, est.y - want.y, est.z - want.z), 8.0);
+  // A plan this planner did not send: no prediction.
+  StateTracker stranger(s, 10.0);
+  stranger.Add(1, {30.0, want, 99, true});
+  EXPECT_THROW(stranger.Predict(1, 40.0), std::runtime_error);
+}
+
 TEST(StationRole, LinesNameThePhaseAndTheMessage) {
   msg::PlannerStatus_ s;
   s.job_id(3);
   s.phase(kDone);
   s.message("plan 3 published");
   const std::string line = FormatStatus(s);
-  EXPECT_NE(line.find("status job 3 done:"), std::string::npos) << line;
+  EXPECT_NE(line.find("status job 3 done (revision 0):"), std::string::npos) << line;
   EXPECT_NE(line.find(": plan 3 published"), std::string::npos) << line;
   EXPECT_STREQ(PhaseName(kOptimising), "optimising");
 }

@@ -5,6 +5,7 @@ add_library(apiary_core
   src/check.cpp
   src/log.cpp
   src/model.cpp
+  src/flight.cpp
   src/scenario.cpp
   src/problem.cpp
   src/refine.cpp

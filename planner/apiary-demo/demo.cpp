@@ -2,11 +2,15 @@
 
 #include <stdlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <thread>
+
+#include "apiary/flight.hpp"
 
 #include "apiary/app/runs.hpp"
 #include "apiary/config.hpp"
@@ -49,22 +53,113 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
       ->capture_default_str();
   app.add_option("--planner-arg", o.planner_args,
                  "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");
+  app.add_option("--agent-arg", o.agent_args,
+                 "Extra argument for every apiary-agent (repeatable), e.g. --agent-arg=--drop=0.1");
+  app.add_option("--disturbance", o.disturbance,
+                 "The agents' disturbances: none, moderate or strong (docs/closed-loop.md)")
+      ->check(CLI::IsMember({"none", "moderate", "strong"}))
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "Seed of the disturbances")->capture_default_str();
+  app.add_option("--deadline-s", o.deadline_s,
+                 "The planner's deadline: its first plan starts this many wall seconds after "
+                 "the agents' states are in")
+      ->check(CLI::Range(0.05, 3600.0))
+      ->capture_default_str();
+  app.add_option("--replan-period-s", o.replan_period_s,
+                 "The planner's revisions (simulated s between them; 0: open loop)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
 }
 
 std::vector<std::string> DemoOutcome::OutOfTolerance() const {
   std::vector<std::string> out;
   for (const auto& [id, r] : arrived) {
-    if (!(r.formation_error_m() <= tolerance_m)) {
+    auto t = true_error_m.find(id);
+    const double e = t != true_error_m.end() ? t->second : r.formation_error_m();
+    if (!(e <= tolerance_m)) {
       char b[96];
-      std::snprintf(b, sizeof b, "UAV %d (%.4g m)", id, r.formation_error_m());
+      std::snprintf(b, sizeof b, "UAV %d (%.4g m)", id, e);
       out.push_back(b);
     }
   }
   return out;
 }
 
+std::string DemoOutcome::ReadTruth(const std::string& logs, int centre_id,
+                                   const std::map<int, std::array<double, 3>>& offsets) {
+  struct Row {
+    double t;
+    std::array<double, 3> p;
+    unsigned long long plan;
+  };
+  std::map<int, std::vector<Row>> rows;
+  for (const auto& [id, off] : offsets) {
+    const std::string file = logs + "/truth" + std::to_string(id) + ".csv";
+    std::FILE* f = std::fopen(file.c_str(), "r");
+    if (!f) return "cannot read " + file;
+    char line[512];
+    if (!std::fgets(line, sizeof line, f)) {
+      std::fclose(f);
+      return file + " is empty";
+    }
+    Row r;
+    double v, g, c;
+    while (std::fgets(line, sizeof line, f)) {
+      if (std::sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%llu", &r.t, &r.p[0], &r.p[1], &r.p[2], &v,
+                      &g, &c, &r.plan) == 8)
+        rows[id].push_back(r);
+    }
+    std::fclose(f);
+  }
+  // The manoeuvre: from the first plan's start to its end (the last step of a plan).
+  double t0 = 0, t1 = 0;
+  std::map<int, Row> end;
+  for (auto& [id, v] : rows) {
+    auto first = std::find_if(v.begin(), v.end(), [](const Row& r) { return r.plan != 0; });
+    auto final = std::find_if(v.rbegin(), v.rend(), [](const Row& r) { return r.plan != 0; });
+    if (first == v.end()) return "UAV " + std::to_string(id) + " never flew a plan";
+    // The step that ends the plan is the first holding one after it.
+    const auto after = final.base();
+    end[id] = after != v.end() ? *after : *final;
+    t0 = std::max(t0, first->t);
+    t1 = t1 == 0 ? end[id].t : std::min(t1, end[id].t);
+  }
+  const Row& m = end.at(centre_id);
+  for (const auto& [id, r] : end) {
+    const auto& off = offsets.at(id);
+    true_error_m[id] =
+        std::hypot(r.p[0] - m.p[0] - off[0], r.p[1] - m.p[1] - off[1], r.p[2] - m.p[2] - off[2]);
+  }
+  // Pair distances on a 0.05 s grid, each UAV interpolated between its own steps.
+  auto at = [](const std::vector<Row>& v, double t) {
+    auto it =
+        std::lower_bound(v.begin(), v.end(), t, [](const Row& r, double x) { return r.t < x; });
+    if (it == v.begin()) return it->p;
+    if (it == v.end()) return v.back().p;
+    const Row &b = *it, &a = *(it - 1);
+    const double f = (t - a.t) / (b.t - a.t);
+    return std::array<double, 3>{a.p[0] + f * (b.p[0] - a.p[0]), a.p[1] + f * (b.p[1] - a.p[1]),
+                                 a.p[2] + f * (b.p[2] - a.p[2])};
+  };
+  true_min_pair_m = std::numeric_limits<double>::infinity();
+  true_max_pair_m = 0;
+  for (double t = t0; t <= t1 + 1e-9; t += 0.05) {
+    std::vector<std::array<double, 3>> p;
+    for (const auto& [id, v] : rows) p.push_back(at(v, t));
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const double d = std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]);
+        true_min_pair_m = std::min(true_min_pair_m, d);
+        true_max_pair_m = std::max(true_max_pair_m, d);
+      }
+  }
+  return "";
+}
+
 bool DemoOutcome::ok() const {
-  return !failed && done && rejections.empty() && breaches.empty() &&
+  const bool true_breach =
+      !true_error_m.empty() && (true_min_pair_m < d_safe_m || true_max_pair_m > d_comm_m);
+  return !failed && done && rejections.empty() && breaches.empty() && !true_breach &&
          static_cast<int>(arrived.size()) == num_uavs && OutOfTolerance().empty();
 }
 
@@ -94,15 +189,31 @@ void DemoOutcome::Print(std::FILE* f) const {
                  done->certified_min_pair_m(), done->certified_max_pair_m(), done->search_t_s());
   }
   std::fprintf(f, "terminal formation error per UAV (m; tolerance %.4g m):\n", tolerance_m);
-  std::fprintf(f, "  UAV   planned (accurate model)   certified (reference)   flown (agent)\n");
+  std::fprintf(f,
+               "  UAV   planned (accurate model)   certified (reference)   flown (agent's "
+               "view)   flown (true)\n");
   double worst = 0;
   for (const auto& [id, r] : arrived) {
     auto p = plans.find(id);
     const double planned = p == plans.end() ? -1 : p->second.planned_terminal_error_m();
     const double certified = p == plans.end() ? -1 : p->second.certified_terminal_error_m();
-    std::fprintf(f, "  %3d   %24.4g   %21.4g   %13.4g%s\n", id, planned, certified,
-                 r.formation_error_m(), r.formation_error_m() <= tolerance_m ? "" : "  OUT");
-    worst = std::max(worst, r.formation_error_m());
+    auto t = true_error_m.find(id);
+    const double truth = t == true_error_m.end() ? -1 : t->second;
+    const double flown = t == true_error_m.end() ? r.formation_error_m() : truth;
+    std::fprintf(f, "  %3d   %24.4g   %21.4g   %20.4g   %12.4g%s\n", id, planned, certified,
+                 r.formation_error_m(), truth, flown <= tolerance_m ? "" : "  OUT");
+    worst = std::max(worst, flown);
+  }
+  if (!true_error_m.empty()) {
+    std::fprintf(
+        f, "true pair distances over the manoeuvre: %.1f .. %.1f m (d_safe %g, d_comm %g)%s\n",
+        true_min_pair_m, true_max_pair_m, d_safe_m, d_comm_m,
+        true_min_pair_m < d_safe_m || true_max_pair_m > d_comm_m ? "  BREACH" : "");
+  }
+  if (last) {
+    std::fprintf(f, "closed loop: %u revision%s published, the last took %.3f s to plan; %s\n",
+                 last->revision(), last->revision() == 1 ? "" : "s", last->revision_wall_s(),
+                 last->message().c_str());
   }
   for (const auto& [id, r] : arrived) {
     std::fprintf(f, "agent %d: arrived at t = %.2f s, %u breaches seen\n", id, r.sim_time_s(),
@@ -118,7 +229,7 @@ void DemoOutcome::Print(std::FILE* f) const {
   std::fprintf(
       f,
       "breaches seen by the agents: %zu; agents arrived: %zu of %d; worst terminal formation "
-      "error %.4g m (flown)\n",
+      "error %.4g m (flown, true where known)\n",
       breaches.size(), arrived.size(), out.num_uavs, worst);
   const std::vector<std::string> outside = OutOfTolerance();
   if (!outside.empty()) {
@@ -220,14 +331,22 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   out.scenario_name = sc.name;
   out.num_uavs = sc.num_uavs();
   out.tolerance_m = sc.formation_tolerance_m;
+  out.d_safe_m = sc.d_safe_m;
+  out.d_comm_m = sc.d_comm_m;
+  // One clock for the swarm: its epoch 2 s from now, when every UAV is at its start state.
+  char epoch[32];
+  std::snprintf(epoch, sizeof epoch, "%.3f", UnixNow() + 2.0);
+  const std::string scale = std::to_string(time_scale);
+  std::vector<std::string> clock{"--sim-epoch", epoch, "--time-scale", scale};
   const std::string bin = ExecutableDir();
   app::MakeDirectories(logs, "--logs");
   const std::string dom = std::to_string(domain);
   std::printf(
-      "demo: scenario %s, %d UAVs, %d worker%s, domain %d (loopback), time scale %g, logs in "
-      "%s/\n",
+      "demo: scenario %s, %d UAVs, %d worker%s, domain %d (loopback), time scale %g, %s, "
+      "disturbances %s (seed %llu), logs in %s/\n",
       sc.name.c_str(), out.num_uavs, workers, workers == 1 ? "" : "s", domain, time_scale,
-      logs.c_str());
+      o_.replan_period_s > 0 ? "closed loop" : "open loop", o_.disturbance.c_str(),
+      static_cast<unsigned long long>(o_.seed), logs.c_str());
   const Deployment security(o_.security, sc, workers, logs);
   if (security.on()) {
     std::printf("demo: DDS Security on (authentication, access control, encryption): %s\n",
@@ -254,10 +373,27 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   const std::string wall = std::to_string(static_cast<int>(timeout_s));
   for (const UavSpec& u : sc.uavs) {
     const std::string id = std::to_string(u.id);
-    std::vector<std::string> args{
-        bin + "/apiary-agent",  "--scenario",   scenario_file, "--uav", id, "--domain", dom,
-        "--exit-after-arrival", "--max-wall-s", wall};
+    std::vector<std::string> args{bin + "/apiary-agent",
+                                  "--scenario",
+                                  scenario_file,
+                                  "--uav",
+                                  id,
+                                  "--domain",
+                                  dom,
+                                  "--exit-after-arrival",
+                                  "--max-wall-s",
+                                  wall,
+                                  "--start-sim-s",
+                                  "0",
+                                  "--disturbance",
+                                  o_.disturbance,
+                                  "--disturbance-seed",
+                                  std::to_string(o_.seed),
+                                  "--truth-log",
+                                  logs + "/truth" + id + ".csv"};
+    Append(args, clock);
     Append(args, security.Args("agent" + id));
+    Append(args, o_.agent_args);
     agents.push_back(
         std::make_unique<ChildProcess>("agent " + id, args, logs + "/agent" + id + ".log"));
   }
@@ -274,8 +410,10 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
                                  scenario_file,
                                  "--domain",
                                  dom,
-                                 "--time-scale",
-                                 std::to_string(time_scale),
+                                 "--replan-period-s",
+                                 std::to_string(o_.replan_period_s),
+                                 "--deadline-s",
+                                 std::to_string(o_.deadline_s),
                                  "--min-workers",
                                  std::to_string(workers),
                                  "--output",
@@ -284,6 +422,7 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
                                  "never",
                                  "--threads",
                                  "1"};
+  Append(pargs, clock);
   Append(pargs, security.Args("planner"));
   pargs.insert(pargs.end(), planner_args.begin(), planner_args.end());
   planner = std::make_unique<ChildProcess>("planner", pargs, logs + "/planner.log");
@@ -293,6 +432,7 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   while (!stop) {
     while (auto s = status.TryPop()) {
       if (s->phase() == kDone) out.done = *s;
+      if (out.done && (s->phase() == kRevised || s->phase() == kComplete)) out.last = *s;
       if (s->phase() == kFailed) {
         out.failed = true;
         out.why = "planner: " + s->message();
@@ -332,9 +472,25 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
     }
     std::this_thread::sleep_for(20ms);
   }
+  // The planner's last word on the manoeuvre (its revisions), briefly.
+  for (int k = 0; k < 50 && out.done && !(out.last && out.last->phase() == kComplete); ++k) {
+    while (auto s = status.TryPop()) {
+      if (s->phase() == kRevised || s->phase() == kComplete) out.last = *s;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
   for (auto& p : farm) p->Stop();
   for (auto& p : agents) p->Stop();
   planner->Stop();
+  if (static_cast<int>(out.arrived.size()) == out.num_uavs) {
+    std::map<int, std::array<double, 3>> offsets;
+    for (const UavSpec& u : sc.uavs) offsets[u.id] = u.target_offset_m;
+    if (const std::string why = out.ReadTruth(logs, sc.uavs[sc.centre_index].id, offsets);
+        !why.empty()) {
+      out.true_error_m.clear();
+      std::printf("demo: no ground truth: %s\n", why.c_str());
+    }
+  }
   return out;
 }
 

@@ -1,20 +1,26 @@
-// The planner role: plans a reconfiguration from the agents' live states over DDS.
+// The planner role: plans a reconfiguration from the agents' live states over DDS, and
+// keeps replanning while the swarm flies it (docs/closed-loop.md).
 //
-// Waits (bounded) for a fresh state from every UAV of the scenario, builds the problem from
-// those states and the scenario's target formation, runs the optimiser through the DDS
-// worker farm, publishes progress on rt/apiary/planner/status and the plan on
-// rt/apiary/uav<ID>/plan. With --serve it then takes formation requests from
-// rt/apiary/formation/request. A missing or stale state is an error on the status topic
-// and the console, never a plan built on guessed states.
+// Waits (bounded) for a fresh state from every UAV of the scenario, predicts each UAV to the
+// plan's start (now + --deadline-s), builds the problem from those states and the
+// scenario's target formation, runs the optimiser through the DDS worker farm (anytime: cut
+// at the deadline), publishes progress on rt/apiary/planner/status and the plan on
+// rt/apiary/uav<ID>/plan. Every --replan-period-s it re-plans the rest of the manoeuvre
+// from the latest states (warm-started refinement) and publishes a revision. It reports
+// UAVs that fall silent and other planners commanding the same UAVs. With --serve it then
+// takes formation requests from rt/apiary/formation/request. A missing or stale state is
+// an error on the status topic and the console, never a plan built on guessed states.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "apiary/app/run_options.hpp"
 #include "apiary/dds/farm_evaluator.hpp"
+#include "apiary/flight.hpp"
 #include "apiary/scenario.hpp"
 #include "apiary_msgs.h"
 
@@ -40,8 +46,22 @@ struct PlannerOptions {
   double worker_wait_s = 10;
   double state_timeout_s = 10;
   double state_max_age_s = 2;
-  double time_scale = 40;
-  double start_delay_s = 1.0;
+  SimClock clock;
+  // The closed loop (docs/closed-loop.md). A job's first plan starts deadline_s (wall)
+  // after the states are in: the search stops in time for refinement and certificate, the
+  // best certified plan is published before its start, or none (the job fails).
+  double deadline_s = 10;
+  // Revisions start at the current revision's segment boundaries: the first at least
+  // replan_period_s (simulated) after the previous one; 0: open loop.
+  double replan_period_s = 10;
+  double revision_deadline_s = 0.5;  // wall s between a revision's planning and its start
+  double min_remaining_s = 0;        // simulated s: no revision when less than this is left
+  double estimate_window_s = 10;     // simulated s of states the estimate smooths over
+  double liveness_s = 2;             // wall s without a UAV's state: reported lost
+  // The first plan's start (simulated s on the swarm clock) instead of now + deadline_s:
+  // the same states at the same instant make the same problem, bit for bit (tests).
+  std::optional<double> start_at_s;
+  bool follow = true;  // after publishing: revisions, liveness and arrivals to the end
   bool serve = false;
   std::string output;
   dds::FarmOptions farm;

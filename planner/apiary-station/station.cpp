@@ -36,6 +36,12 @@ const char* PhaseName(std::uint8_t p) {
       return "done";
     case kFailed:
       return "failed";
+    case kRevised:
+      return "revised";
+    case kComplete:
+      return "complete";
+    case kConflict:
+      return "conflict";
   }
   return "?";
 }
@@ -44,12 +50,12 @@ std::string FormatStatus(const msg::PlannerStatus_& s) {
   char b[1024];
   std::snprintf(
       b, sizeof b,
-      "status job %u %s: cycle %u, %llu evaluations (%.0f/s), %u workers, J %.6g (J1 %.4g J2 %.4g "
-      "J3 %.4g) T %.2f s, error %.1f m, rejected %llu%s",
-      s.job_id(), PhaseName(s.phase()), s.cycle(), static_cast<unsigned long long>(s.evaluations()),
-      s.evaluations_per_s(), s.workers(), s.best_j(), s.best_j1(), s.best_j2(), s.best_j3(),
-      s.best_t_s(), s.formation_error_m(), static_cast<unsigned long long>(s.rejected_samples()),
-      s.message().empty() ? "" : ": ");
+      "status job %u %s (revision %u): cycle %u, %llu evaluations (%.0f/s), %u workers, J %.6g "
+      "(J1 %.4g J2 %.4g J3 %.4g) T %.2f s, error %.1f m, rejected %llu%s",
+      s.job_id(), PhaseName(s.phase()), s.revision(), s.cycle(),
+      static_cast<unsigned long long>(s.evaluations()), s.evaluations_per_s(), s.workers(),
+      s.best_j(), s.best_j1(), s.best_j2(), s.best_j3(), s.best_t_s(), s.formation_error_m(),
+      static_cast<unsigned long long>(s.rejected_samples()), s.message().empty() ? "" : ": ");
   return b + s.message();
 }
 

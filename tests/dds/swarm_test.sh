@@ -18,14 +18,26 @@ fail() { echo "FAIL ($case): $*"; for f in "$tmp"/*.log; do echo "--- $f"; tail 
 
 # With $dep set (a deployment from scripts/apiary-security.sh), every process is secured.
 sec() { [ -n "${dep:-}" ] && echo "--security $dep/$1" || true; }
+# One simulated clock per swarm (docs/closed-loop.md): start_agents sets its epoch 1 s ahead,
+# when every UAV is at its scenario start state; plan() starts the plan at a fixed instant
+# of it, so that two runs plan the same problem bit for bit.
+scale=${scale:-40}
 start_agents() {  # start_agents ID...
+  epoch=$(python3 -c "import time; print('%.3f' % (time.time() + 1))")
   for id in "$@"; do
     # shellcheck disable=SC2046
     "$bin/apiary-agent" --scenario "$scenario" --uav "$id" --domain "$domain" --max-wall-s 120 \
+      --sim-epoch "$epoch" --time-scale "$scale" --start-sim-s 0 \
+      ${agent_args:+--truth-log "$tmp/truth$id.csv"} --exit-after-arrival \
       $(sec "agent$id") > "$tmp/agent$id.log" 2>&1 &
     pids+=($!)
   done
 }
+clock() { echo "--sim-epoch $epoch --time-scale $scale"; }
+# The plan's start: ${start_wall:-30} wall s after the epoch: the search and refinement must end
+# before it, uncut by the deadline, for two runs to be compared (the planner exits once it
+# has published: --follow false).
+start_at() { echo "--start-at-s $(( ${start_wall:-30} * scale )) --follow false --replan-period-s 0"; }
 start_workers() {  # start_workers N
   for w in $(seq 1 "$1"); do
     # shellcheck disable=SC2046
@@ -42,14 +54,16 @@ stop_all() {
 }
 plan() {  # plan OUT WORKERS [extra planner args]
   local out=$1 workers=$2; shift 2
+  # shellcheck disable=SC2046
   timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals "${evals:-20000}" --starts 1 --seed 3 \
-    --threads 1 --progress never --min-workers "$workers" --worker-wait-s 15 --output "$out" "$@" \
+    --threads 1 --progress never --min-workers "$workers" --worker-wait-s 15 --output "$out" $(clock) $(start_at) "$@" \
     > "$tmp/planner.out" 2> "$tmp/planner.log" || fail "planner exited with $?"
   cat "$tmp/planner.out" >> "$tmp/planner.log"
 }
 plan_bg() {  # plan_bg OUT WORKERS: a 60,000-evaluation plan in the background (planner_job)
+  # shellcheck disable=SC2046
   ( timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 60000 --starts 1 --seed 3 \
-      --threads 1 --progress never --min-workers "$2" --worker-wait-s 15 --output "$1" \
+      --threads 1 --progress never --min-workers "$2" --worker-wait-s 15 --output "$1" $(clock) $(start_at) \
       > "$tmp/planner.out" 2> "$tmp/planner.log"; echo $? > "$tmp/planner.rc" ) &
   planner_job=$!
 }
@@ -69,7 +83,7 @@ core() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); p
 case $case in
   demo)
     timeout 300 "$bin/apiary-demo" --domain "$domain" --logs "$tmp/demo-logs" --output "$tmp/plan.json" \
-      --planner-arg=--evals=20000 --planner-arg=--starts=1 --timeout-s 200 > "$tmp/demo.log" 2>&1 || fail "demo exited with $?"
+      --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 8 --timeout-s 200 > "$tmp/demo.log" 2>&1 || fail "demo exited with $?"
     grep -q "breaches seen by the agents: 0; agents arrived: 5 of 5" "$tmp/demo.log" || fail "summary"
     grep -q "demo: OK" "$tmp/demo.log" || fail "demo not OK"
     cat "$tmp/demo.log" | tail -n 12
@@ -123,8 +137,8 @@ case $case in
     rc=$?
     set -e
     [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] || fail "planner exit status $rc: expected a failure of its own"
-    grep -q "no holding state from UAV 4 within 3 s" "$tmp/planner.log" || fail "planner did not name UAV 4"
-    grep "no holding state" "$tmp/planner.log"
+    grep -q "no state from UAV 4 within 3 s" "$tmp/planner.log" || fail "planner did not name UAV 4"
+    grep "no state from" "$tmp/planner.log"
     ;;
   inject)
     start_workers 1; start_agents 1 2 3 4 5; plan "$tmp/ref.json" 1; stop_all
@@ -146,8 +160,9 @@ case $case in
   request)
     start_agents 1 2 3 4 5
     start_workers 1
+    # shellcheck disable=SC2046
     "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --starts 1 --progress never --threads 1 \
-      > "$tmp/planner.out" 2> "$tmp/planner.log" &
+      $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
     pids+=($!)
     # A ground station asks for a line abreast instead of the scenario's V.
     timeout 60 "$bin/apiary-station" --domain "$domain" request --id 7 --evals 20000 --seed 2 \
@@ -199,7 +214,8 @@ case $case in
     start_workers 1; start_agents 1 2 3 4 5
     # shellcheck disable=SC2046
     "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --starts 1 --progress never \
-      --threads 1 --min-workers 1 --worker-wait-s 15 $(sec planner) > "$tmp/planner.out" 2> "$tmp/planner.log" &
+      --threads 1 --min-workers 1 --worker-wait-s 15 $(clock) --deadline-s 5 $(sec planner) \
+      > "$tmp/planner.out" 2> "$tmp/planner.log" &
     pids+=($!)
     "$bin/apiary-inject" --attack rogue --scenario "$scenario" --domain "$domain" --uav 2 --state-uav 3 \
       --worker worker1 --seconds 14 > "$tmp/rogue-plain.out" 2> "$tmp/rogue-plain.log" &
@@ -237,12 +253,122 @@ case $case in
     grep -q "formation request 666" "$tmp/planner.log" && fail "the forged request reached the planner"
     for id in 1 2 3 4 5; do
       for _ in $(seq 1 100); do grep -q "accepted plan" "$tmp/agent$id.log" && break; sleep 0.05; done
-      [ "$(grep -c "accepted plan" "$tmp/agent$id.log")" = 1 ] || fail "agent $id accepted $(grep -c "accepted plan" "$tmp/agent$id.log") plans"
+      # The first plan and its revisions, all of job 7's planner: nothing else.
+      grep -q "accepted plan .*revision 1;" "$tmp/agent$id.log" || fail "agent $id accepted no first plan"
       grep -q "rejected" "$tmp/agent$id.log" && fail "agent $id saw a forged sample: $(grep rejected "$tmp/agent$id.log")"
     done
     grep -q "accepted plan 777" "$tmp/agent2.log" && fail "agent 2 flew the forged plan"
     grep -q "Security is OFF" "$tmp/planner.log" && fail "the planner ran in plain mode"
     echo "secured swarm: the rogues read nothing they had no grant for, reached no agent, and their results were refused"
+    ;;
+  revision)
+    # The closed loop on the swarm clock (time scale 10): the plan is revised mid-flight; the
+    # UAVs switch without a jump in position or time. A second planner finds the swarm
+    # taken and refuses; a rogue's plan sent as 'planner' is refused by the bound agents.
+    scale=10
+    agent_args=truth
+    start_agents 1 2 3 4 5
+    # shellcheck disable=SC2046
+    timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 20000 --starts 1 \
+      --threads 1 --progress never $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
+    planner=$!; pids+=($planner)
+    for _ in $(seq 1 300); do grep -q "flying plan" "$tmp/agent1.log" && break; sleep 0.05; done
+    grep -q "flying plan" "$tmp/agent1.log" || fail "agent 1 never started flying"
+    # shellcheck disable=SC2046
+    timeout 60 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 2000 --starts 1 \
+      --threads 1 --progress never $(clock) > "$tmp/planner2.out" 2> "$tmp/planner2.log" \
+      && fail "a second planner commanded the flying swarm"
+    grep -q "another planner commands these UAVs: 'planner'" "$tmp/planner2.log" || fail "the second planner did not say why it refused"
+    "$bin/apiary-inject" --attack rogue --scenario "$scenario" --domain "$domain" --uav 2 --state-uav 2 \
+      --worker none --seconds 2 --name planner > "$tmp/rogue.out" 2> "$tmp/rogue.log" || fail "rogue exited with $?"
+    wait "$planner" || fail "planner exited with $?"
+    grep "revision\|complete" "$tmp/planner.log" | tail -n 6
+    revisions=$(grep -c "^planner: revision [0-9]* from" "$tmp/planner.log" || true)
+    [ "$revisions" -ge 2 ] || fail "only $revisions revisions published"
+    for id in 1 2 3 4 5; do
+      for _ in $(seq 1 100); do grep -q "arrived at" "$tmp/agent$id.log" && break; sleep 0.05; done
+      flown=$(grep -c "flying plan" "$tmp/agent$id.log" || true)
+      [ "$flown" -ge 3 ] || fail "agent $id switched to $flown plans (expected the first and >= 2 revisions)"
+    done
+    grep -q "rejected plan 777: sent by another participant named 'planner' than the one bound to it" \
+      "$tmp/agent2.log" || fail "agent 2 did not refuse the other planner's plan"
+    # No jump: the true track of every UAV moves forward in time, at most 1.2 v h per step.
+    python3 - "$tmp" <<'PY' || fail "a UAV jumped"
+import csv, math, sys
+for i in range(1, 6):
+    rows = [list(map(float, r[:7])) for r in list(csv.reader(open(f"{sys.argv[1]}/truth{i}.csv")))[1:]]
+    worst = 0.0
+    for a, b in zip(rows, rows[1:]):
+        h = b[0] - a[0]
+        assert h > 0, f"UAV {i}: time went from {a[0]} to {b[0]}"
+        step = math.dist(a[1:4], b[1:4])
+        assert step <= 1.2 * max(a[4], b[4]) * h + 1e-6, f"UAV {i}: {step} m in {h} s at t = {b[0]}"
+        worst = max(worst, step / h)
+    print(f"UAV {i}: {len(rows)} steps, time strictly forward, fastest {worst:.1f} m/s")
+PY
+    grep -h "flying plan" "$tmp/agent3.log"
+    echo "revisions flown without a jump; the second planner refused; the rogue's plan was refused"
+    ;;
+  closedloop)
+    # Wind (5 m/s and 1 m/s gusts) and 10 m of location error: the same swarm, seed and plan
+    # budget, open loop and closed loop; the demo measures the true terminal error of each.
+    tol=${CLOSED_LOOP_TOL_M:-25}
+    sed "s/^  formation_tolerance_m: 1 .*/  formation_tolerance_m: $tol/" "$scenario" > "$tmp/v5.yaml"
+    grep -q "formation_tolerance_m: $tol" "$tmp/v5.yaml" || fail "could not set the tolerance"
+    for mode in open closed; do
+      period=$([ $mode = closed ] && echo 10 || echo 0)
+      set +e
+      timeout 200 "$bin/apiary-demo" --scenario "$tmp/v5.yaml" --domain "$domain" --workers 1 --security off \
+        --logs "$tmp/$mode-logs" --output "$tmp/$mode.json" --replan-period-s "$period" --seed 4 \
+        --agent-arg=--wind-mps=5 --agent-arg=--gust-mps=1 --agent-arg=--location-error-m=10 \
+        --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 5 \
+        --timeout-s 150 > "$tmp/$mode.log" 2>&1
+      echo $? > "$tmp/$mode.rc"
+      set -e
+      grep -A7 "^terminal formation error" "$tmp/$mode.log" | sed "s/^/$mode: /"
+      grep "true pair\|closed loop:\|^demo:" "$tmp/$mode.log" | sed "s/^/$mode: /"
+    done
+    worst() { grep -o "worst terminal formation error [0-9.e+-]* m" "$tmp/$1.log" | grep -o "[0-9.e+-]* m$" | tr -d " m"; }
+    open=$(worst open); closed=$(worst closed)
+    [ -n "$open" ] && [ -n "$closed" ] || fail "a run gave no summary"
+    echo "worst true terminal error: open loop $open m, closed loop $closed m (tolerance $tol m)"
+    python3 -c "import sys; o,c,t=map(float,sys.argv[1:]); sys.exit(0 if c <= t < o else 1)" "$open" "$closed" "$tol" \
+      || fail "expected closed <= $tol m < open: open $open m, closed $closed m"
+    grep -q "BREACH" "$tmp/closed.log" && fail "a true breach in the closed loop"
+    [ "$(cat "$tmp/closed.rc")" = 0 ] || fail "the closed-loop demo failed"
+    ;;
+  lost)
+    # The centre UAV's agent is killed mid-flight: the planner and every other agent report
+    # it lost within the liveness deadline (2 s) plus 3 s, and the arrivals say why there is
+    # no formation error.
+    scale=10
+    start_agents 1 2 3 4 5
+    # shellcheck disable=SC2046
+    timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 20000 --starts 1 \
+      --threads 1 --progress never $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
+    planner=$!; pids+=($planner)
+    for _ in $(seq 1 300); do grep -q "flying plan" "$tmp/agent3.log" && break; sleep 0.05; done
+    grep -q "flying plan" "$tmp/agent3.log" || fail "agent 3 never started flying"
+    sleep 1
+    pkill -9 -f "apiary-agent .*--uav 3 --domain $domain " || fail "could not kill agent 3"
+    killed=$(date +%s.%N)
+    for who in planner agent1 agent2 agent4 agent5; do
+      until grep -q "UAV 3 LOST" "$tmp/$who.log"; do
+        python3 -c "import sys,time; sys.exit(0 if time.time() - float(sys.argv[1]) < 5 else 1)" "$killed" \
+          || fail "$who did not report UAV 3 lost within 5 s"
+        sleep 0.05
+      done
+    done
+    echo "UAV 3 reported lost within $(python3 -c "import sys,time; print('%.1f' % (time.time() - float(sys.argv[1])))" "$killed") s by the planner and agents 1, 2, 4, 5"
+    grep -h "UAV 3 LOST" "$tmp/planner.log" "$tmp/agent1.log"
+    wait "$planner" || fail "planner exited with $?"
+    cat "$tmp/planner.out" >> "$tmp/planner.log"
+    grep -q "complete at .*lost UAVs: 3" "$tmp/planner.log" || fail "the planner's completion did not name the lost UAV"
+    for id in 1 2 4 5; do
+      for _ in $(seq 1 200); do grep -q "arrived at" "$tmp/agent$id.log" && break; sleep 0.05; done
+      grep -q "arrived at .*the centre UAV 3 is lost" "$tmp/agent$id.log" || fail "agent $id's arrival did not name the lost centre"
+    done
+    grep -h "complete" "$tmp/planner.log"
     ;;
   *) fail "unknown case" ;;
 esac

@@ -181,7 +181,12 @@ RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evalu
   long long made = 0;  // evaluations actually made (the optimiser counts whole batches)
   auto done = [&] {
     if (!opt.has_best()) return false;  // always evaluate (part of) the initial population
-    return by_evals ? made >= budget.amount : opt.cycles() >= budget.amount;
+    if (by_evals ? made >= budget.amount : opt.cycles() >= budget.amount) return true;
+    if (budget.stop_at && std::chrono::steady_clock::now() >= *budget.stop_at) {
+      r.cut = true;
+      return true;
+    }
+    return false;
   };
   // An evaluation budget is honoured exactly: of a batch that would overshoot it, only the
   // first candidates it still pays for are evaluated (at least one, so that an optimiser

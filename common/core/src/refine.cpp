@@ -597,6 +597,9 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
   fill(x0, c0);
 
   Stage stage(sc, st, L);
+  auto past_deadline = [&st] {
+    return st.stop_at && std::chrono::steady_clock::now() >= *st.stop_at;
+  };
   Eigen::VectorXd x0c = x0;
   stage.ClipControls(x0c);
   Eigen::VectorXd z = stage.ToZ(x0c);
@@ -620,6 +623,10 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
     }
     if (tries >= st.max_steps) {
       why = "max_steps";
+      break;
+    }
+    if (past_deadline()) {
+      why = "deadline";
       break;
     }
     if (stage.lm_total() >= st.max_lm_total) {
@@ -670,7 +677,8 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
   }
   // Endgame: dt_p free under a penalty pulling T down, then a fixed-T repair; on success
   // the continuation resumes from there (a small delta).
-  for (int e = 0; e < st.endgame_rounds && stage.lm_total() < st.max_lm_total; ++e) {
+  for (int e = 0; e < st.endgame_rounds && stage.lm_total() < st.max_lm_total && !past_deadline();
+       ++e) {
     const double dt_cur = path.back().first;
     const double dt_lo = std::max(sc.cptd.dt_min_s, dt_cur - st.endgame_span_s / L.np);
     Eigen::VectorXd ze = path.back().second;
@@ -710,7 +718,7 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
   // Polish: the least-T point re-repaired at the same T on a finer grid
   // (k_f = ceil(dt_p / polish_h_max_s)), so that the plan meets the formation on a much
   // finer integration too; checked on k_f and 2 k_f. Falls back to the unpolished path.
-  if (st.polish_h_max_s > 0 && path.size() >= 1) {
+  if (st.polish_h_max_s > 0 && path.size() >= 1 && !past_deadline()) {
     const double dt = path.back().first;
     Layout Lf = L;
     Lf.k = std::max(L.k, static_cast<int>(std::ceil(dt / st.polish_h_max_s)));

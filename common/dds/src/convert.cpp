@@ -270,6 +270,7 @@ msg::ControlPlan_ PlanToMsg(const FormationProblem& p, const Eigen::VectorXd& x,
   m.uav_id(static_cast<std::uint32_t>(s.uavs[uav].id));
   m.job_id(ctx.job_id);
   m.plan_id(ctx.plan_id);
+  m.revision(ctx.revision);
   m.start_sim_time_s(ctx.start_sim_time_s);
   m.start_unix_time_s(ctx.start_unix_time_s);
   m.time_scale(ctx.time_scale);
@@ -312,12 +313,13 @@ std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id)
     return at + ": uav_id = " + std::to_string(m.uav_id()) + ": this agent is UAV " +
            std::to_string(uav_id);
   }
-  const std::size_t n = static_cast<std::size_t>(s.cptd.segments);
-  if (m.thrust_n().size() != n || m.load_factor().size() != n || m.roll_rad().size() != n) {
+  // A revision flies the rest of its manoeuvre: the segments left, 1 to the scenario's n_p.
+  const std::size_t n = m.thrust_n().size(), np = static_cast<std::size_t>(s.cptd.segments);
+  if (n < 1 || n > np || m.load_factor().size() != n || m.roll_rad().size() != n) {
     return at + ": has " + std::to_string(m.thrust_n().size()) + "/" +
            std::to_string(m.load_factor().size()) + "/" + std::to_string(m.roll_rad().size()) +
-           " thrust/load-factor/roll values: must have " + std::to_string(n) +
-           " each (the scenario's segments)";
+           " thrust/load-factor/roll values: must have the same number each, 1 to " +
+           std::to_string(np) + " (the scenario's segments)";
   }
   const struct {
     const char* name;
@@ -337,11 +339,12 @@ std::string CheckPlan(const msg::ControlPlan_& m, const Scenario& s, int uav_id)
   if (!(m.time_scale() > 0 && m.time_scale() <= 10000)) {
     return at + ": time_scale = " + Num(m.time_scale()) + ": must lie in (0, 10000]";
   }
-  // Simulated times beyond 1e9 s (32 years) lose the sub-second resolution an agent's
-  // publication schedule needs (at 1e17 s, t + 0.5 == t: the agent would never advance).
-  if (std::fabs(m.start_sim_time_s()) > 1e9) {
-    return at + ": start_sim_time_s = " + Num(m.start_sim_time_s()) + ": must lie in [-1e9, 1e9]";
+  // Simulated times beyond 1e12 s lose the resolution an agent's grid needs (1e-4 s there;
+  // at 1e17 s, t + 0.5 == t: the agent would never advance).
+  if (std::fabs(m.start_sim_time_s()) > 1e12) {
+    return at + ": start_sim_time_s = " + Num(m.start_sim_time_s()) + ": must lie in [-1e12, 1e12]";
   }
+  if (m.revision() < 1) return at + ": revision = 0: revisions count from 1";
   if (!m.certificate_passed()) {
     return at +
            ": certificate_passed = false: the planner's certificate failed (certified "

@@ -1,5 +1,6 @@
 #include "apiary/app/finish_plan.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
@@ -23,12 +24,15 @@ RefineSettings RefineSettingsFor(const Scenario& s) {
   return r;
 }
 
-FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine) {
+FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine,
+                        std::optional<std::chrono::steady_clock::time_point> refine_stop_at) {
   FinishedPlan f;
   f.search = run.best;
   f.x = run.best_x;
   if (refine) {
-    f.refine = Refine(problem.scenario(), run.best_x, RefineSettingsFor(problem.scenario()));
+    RefineSettings rs = RefineSettingsFor(problem.scenario());
+    rs.stop_at = refine_stop_at;
+    f.refine = Refine(problem.scenario(), run.best_x, rs);
     if (f.refine->improved) f.x = f.refine->x;
   }
   f.certificate = Certify(problem.scenario(), f.x);
@@ -47,7 +51,8 @@ std::uint64_t StartSeed(std::uint64_t seed, int k) {
 PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string& optimizer,
                               const OptimizerSettings& settings, BatchEvaluator& evaluator,
                               const Budget& budget, std::uint64_t seed, int starts, bool refine,
-                              int threads, const ProgressFn& progress) {
+                              int threads, const ProgressFn& progress,
+                              std::optional<std::chrono::steady_clock::time_point> refine_stop_at) {
   if (starts < 1) {
     throw std::invalid_argument("starts = " + std::to_string(starts) + ": must be >= 1");
   }
@@ -69,7 +74,10 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
     }
     runs.push_back(Minimize(*opt, problem, evaluator, share, StartSeed(seed, k), each));
     offset += runs.back().evaluations;
+    // Anytime: past the deadline the starts that have run are all there is.
+    if (budget.stop_at && std::chrono::steady_clock::now() >= *budget.stop_at) break;
   }
+  starts = static_cast<int>(runs.size());
   // Refine and certify every start; each result depends on its start only.
   std::vector<FinishedPlan> done(starts);
   const int n_threads = std::max(1, std::min(threads, starts));
@@ -78,7 +86,8 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   for (int t = 0; t < n_threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        for (int k = t; k < starts; k += n_threads) done[k] = FinishPlan(problem, runs[k], refine);
+        for (int k = t; k < starts; k += n_threads)
+          done[k] = FinishPlan(problem, runs[k], refine, refine_stop_at);
       } catch (...) {
         errors[t] = std::current_exception();
       }
@@ -104,7 +113,9 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   for (const RunResult& run : runs) {
     r.run.evaluations += run.evaluations;
     r.run.wall_s += run.wall_s;
+    r.run.cut = r.run.cut || run.cut;
   }
+  r.starts_run = starts;
   return r;
 }
 

@@ -5,6 +5,7 @@
 // its Rng, seeded at construction, and is deterministic for a seed.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -180,8 +181,12 @@ struct Budget {
   enum class Kind { kCycles, kEvaluations };
   Kind kind = Kind::kCycles;
   long long amount = 600;
-  static Budget Cycles(long long n) { return {Kind::kCycles, n}; }
-  static Budget Evaluations(long long n) { return {Kind::kEvaluations, n}; }
+  // Anytime use (the planner's deadline): the run also stops at the first batch boundary
+  // after this instant. A run cut by it depends on the machine's speed (RunResult::cut);
+  // one that is not is the same as without it.
+  std::optional<std::chrono::steady_clock::time_point> stop_at;
+  static Budget Cycles(long long n) { return {Kind::kCycles, n, std::nullopt}; }
+  static Budget Evaluations(long long n) { return {Kind::kEvaluations, n, std::nullopt}; }
 };
 
 struct TracePoint {
@@ -200,6 +205,7 @@ struct RunResult {
   int cycles = 0;
   double wall_s = 0;
   double optimizer_s = 0;  // of wall_s, the time spent in Ask() and Tell() (bookkeeping)
+  bool cut = false;        // stopped by Budget::stop_at before its budget was spent
 };
 
 using ProgressFn = std::function<void(const TracePoint&)>;

@@ -22,6 +22,8 @@
 // Every stop is by a count: the result is bit-identical run to run. No threads, no output.
 #pragma once
 
+#include <chrono>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -71,6 +73,10 @@ struct RefineSettings {
   // unit) is below these slacks (fractions of the margins, so the true limits hold).
   double hinge_slack = 0.5;  // fraction of each margin a converged repair may use
   double lm_lambda0 = 1e-6;  // initial damping (relative to max diag of J^T J)
+  // Anytime use (the planner's deadline): the continuation, endgame and polish stop at the
+  // first step after this instant; the result is the best point accepted by then (checked
+  // as always). Only a stage cut by it depends on the machine's speed.
+  std::optional<std::chrono::steady_clock::time_point> stop_at;
 };
 
 struct RefineResult {

@@ -63,6 +63,9 @@ class SenderBinding {
   // Binds without checking (after a sample was accepted on other grounds).
   void Bind(int key, const eprosima::fastrtps::rtps::GuidPrefix_t& from) { bound_[key] = from; }
   bool Bound(int key) const { return bound_.count(key) != 0; }
+  // Forgets the key's participant: the next valid sender binds it (an agent after its
+  // manoeuvre: the next manoeuvre may come from another planner).
+  void Release(int key) { bound_.erase(key); }
 
  private:
   const Node& node_;

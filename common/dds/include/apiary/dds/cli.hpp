@@ -5,6 +5,7 @@
 #include <string>
 
 #include "apiary/dds/node.hpp"
+#include "apiary/flight.hpp"
 
 namespace apiary::dds {
 
@@ -18,6 +19,19 @@ inline void AddConnectionOptions(CLI::App& app, std::string& network, std::strin
                  "DDS Security identity directory made by scripts/apiary-security.sh "
                  "(default: $APIARY_SECURITY_DIR; none: plain mode, logged as insecure)")
       ->check(CLI::ExistingDirectory);
+}
+
+// --sim-epoch and --time-scale: the swarm's one simulated clock (docs/closed-loop.md).
+inline void AddClockOptions(CLI::App& app, SimClock& clock) {
+  app.add_option("--sim-epoch", clock.epoch_unix_s,
+                 "The swarm clock's epoch (UNIX s): simulated time = (now - epoch) x "
+                 "time scale. Every process of a swarm must use the same.")
+      ->check(CLI::Range(0.0, 1e11))
+      ->capture_default_str();
+  app.add_option("--time-scale", clock.time_scale,
+                 "The swarm clock's simulated seconds per wall second (the same everywhere)")
+      ->check(CLI::Range(0.01, 10000.0))
+      ->capture_default_str();
 }
 
 }  // namespace apiary::dds

@@ -40,7 +40,7 @@ std::string CheckState(const msg::UavState_& m);
 
 // ---- Plans ----
 struct PlanContext {
-  std::uint32_t job_id = 0, plan_id = 0;
+  std::uint32_t job_id = 0, plan_id = 0, revision = 1;
   double start_sim_time_s = 0, start_unix_time_s = 0, time_scale = 1;
   const Certificate* certificate = nullptr;      // of the plan; required
   std::vector<double> planned_terminal_error_m;  // per UAV, the planner's accurate model
@@ -60,14 +60,20 @@ enum ReportKind : std::uint8_t {
   kSafeBreach = 2,
   kCommBreach = 3,
   kArrived = 4,
+  kPlanStarted = 5,  // the agent switched to the plan (at its start time)
+  kUavLost = 6,      // no state from other_uav_id within the liveness deadline
+  kUavBack = 7,      // a lost UAV's state arrived again
 };
 // Planner phases (PlannerStatus_.phase).
 enum PlannerPhase : std::uint8_t {
   kIdle = 0,
   kWaitingForStates = 1,
   kOptimising = 2,
-  kDone = 3,
+  kDone = 3,  // planned: the first plan of the job is published
   kFailed = 4,
+  kRevised = 5,
+  kComplete = 6,
+  kConflict = 7,
 };
 // Agent phases (UavState_.phase).
 enum AgentPhase : std::uint8_t { kHolding = 0, kFlying = 1, kArrivedPhase = 2 };

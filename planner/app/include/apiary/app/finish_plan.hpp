@@ -28,26 +28,32 @@ struct FinishedPlan {
 // grid, half of it for the polish, its tolerance for the final check.
 RefineSettings RefineSettingsFor(const Scenario& s);
 
-// Refines (if `refine`) and certifies the search's best plan. Deterministic.
-FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine);
+// Refines (if `refine`) and certifies the search's best plan. Deterministic, unless
+// `refine_stop_at` (anytime) cuts the refinement.
+FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine,
+                        std::optional<std::chrono::steady_clock::time_point> refine_stop_at = {});
 
 // The plan pipeline: `starts` global searches, each with an equal share of the budget
 // (budget / starts, evaluations or cycles, at least 1) and its own seed (StartSeed), each
 // start's best refined and certified (the refinements run on up to `threads` threads, one
 // start each); the plan is the start that passed its certificate with the least T (a tie:
 // the lower start). Several short searches give the local stage several basins to descend;
-// measured in docs/results.md. Same seed, same plan, whatever `threads` and the evaluator.
+// measured in docs/results.md. Same seed, same plan, whatever `threads` and the evaluator,
+// unless the budget's deadline (Budget::stop_at) cut the search: then the starts that ran
+// are refined and certified, and the run says it was cut.
 struct PipelineResult {
   FinishedPlan plan;              // the chosen start's
   RunResult run;                  // the chosen start's search, with evaluations and wall summed
   int chosen = 0;                 // its index
   std::vector<double> start_T_s;  // every start's certified T
   std::vector<bool> start_passed;
+  int starts_run = 0;  // fewer than asked when the budget's deadline (stop_at) came first
 };
-PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string& optimizer,
-                              const OptimizerSettings& settings, BatchEvaluator& evaluator,
-                              const Budget& budget, std::uint64_t seed, int starts, bool refine,
-                              int threads, const ProgressFn& progress = {});
+PipelineResult PlanWithStarts(
+    const FormationProblem& problem, const std::string& optimizer,
+    const OptimizerSettings& settings, BatchEvaluator& evaluator, const Budget& budget,
+    std::uint64_t seed, int starts, bool refine, int threads, const ProgressFn& progress = {},
+    std::optional<std::chrono::steady_clock::time_point> refine_stop_at = {});
 // The seed of start k (k = 0: `seed` itself, so one start is the plain run).
 std::uint64_t StartSeed(std::uint64_t seed, int k);
 
