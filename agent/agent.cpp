@@ -205,8 +205,11 @@ class Agent::Impl {
     for (std::size_t k = 0; k < p.thrust_n().size(); ++k) {
       plan.controls.push_back({p.thrust_n()[k], p.load_factor()[k], p.roll_rad()[k]});
     }
-    {  // The plan from where this UAV will be at its start, in the nominal model.
-      UavFlight check(s_, index_, flight_->state(), flight_->time());
+    {  // The plan from where this UAV will be at its start: what it flies until then (the
+       // current revision, or holding), then the plan, in the nominal model.
+      UavFlight check = *flight_;
+      check.SetConditions({});
+      check.ForgetLeftModel();
       check.Schedule(plan);
       check.AdvanceTo(plan.end_s());
       if (check.left_model_at()) {

@@ -34,7 +34,7 @@ run() {  # run LEVEL MODE SEED SLOT
   # Domains 150 + slot: one per concurrent run.
   "$demo" --domain $((150 + slot)) --workers 0 --security off --disturbance "$level" --seed "$seed" \
     --replan-period-s "$period" --logs "$out/$name" --output "$out/$name.json" --timeout-s 200 \
-    --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 5 \
+    --planner-arg=--evals=30000 --planner-arg=--starts=2 --deadline-s 8 \
     --planner-arg=--seed="$seed" > "$out/$name.log" 2>&1 || true
 }
 

@@ -350,6 +350,43 @@ TEST(AgentFlight, AConstantWindShiftsTheGroundTrackOnly) {
   EXPECT_NEAR(windy.state().v, calm.state().v, 1e-9);
 }
 
+TEST(AgentFlight, TheAgentsCheckOfARevisionFliesTheCurrentPlanFirstAndLeavesTheTruthAlone) {
+  // The agent checks a revision on a nominal copy of its flight (the current plan until the
+  // revision's start, then the revision); the copy must not draw from the true gusts.
+  const Scenario s = V5();
+  agent::Disturbances d;
+  d.gust_mps = 2;
+  auto fly = [&](bool check) {
+    UavFlight f(s, 1, s.uavs[1].initial, 0.0);
+    f.SetConditions(agent::MakeTrueConditions(d, 2));
+    f.Schedule({1, 1.0, 10.0, std::vector<Control>(5, {70000, 1.5, 0.4})});
+    f.AdvanceTo(20.0);
+    const TimedPlan revision{2, 30.0, 6.0, std::vector<Control>(5, {50000, 1.0, 0.0})};
+    if (check) {
+      UavFlight c = f;
+      c.SetConditions({});
+      c.ForgetLeftModel();
+      c.Schedule(revision);
+      c.AdvanceTo(revision.end_s());
+      EXPECT_FALSE(c.left_model_at().has_value());
+      // Nominal: until 30 s the current plan's controls, not holding.
+      UavFlight hold(s, 1, f.state(), f.time());
+      hold.AdvanceTo(30.0);
+      UavFlight cur = f;
+      cur.SetConditions({});
+      cur.AdvanceTo(30.0);
+      EXPECT_GT(std::hypot(cur.state().x - hold.state().x, cur.state().y - hold.state().y), 100);
+    }
+    f.Schedule(revision);
+    f.AdvanceTo(60.0);
+    return f.state();
+  };
+  const UavState a = fly(false), b = fly(true);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.v, b.v);
+}
+
 TEST(AgentFlight, DisturbancesAreSeededAndValidated) {
   agent::Disturbances d = agent::Disturbances::Level("moderate");
   d.seed = 7;

@@ -87,6 +87,7 @@ class UavFlight {
   const TimedPlan* last() const { return plans_.empty() ? nullptr : &plans_.back(); }
   // First time the flight left the model (speed or flight-path limit), if it did.
   std::optional<double> left_model_at() const { return left_at_; }
+  void ForgetLeftModel() { left_at_.reset(); }  // for a check of what is still ahead
 
  private:
   // One RK4 step of length h ending at t_end, with control u (or the holding trim).
