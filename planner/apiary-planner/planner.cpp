@@ -362,16 +362,18 @@ class Planner::Impl {
            "already flying a manoeuvre keeps it, two starting together both stop)";
   }
 
-  // Publishes decision vector x of `problem` as revision `revision` of the job, from t_start.
-  void Publish(const FormationProblem& problem, const Eigen::VectorXd& x, double t_start,
-               const Certificate& cert) {
+  // Publishes decision vector x of `problem` as revision `revision_` of the job, from
+  // t_start: false (nothing sent) unless the messages are ready at least margin_s (wall)
+  // before the start, so that they reach the agents before it.
+  bool Publish(const FormationProblem& problem, const Eigen::VectorXd& x, double t_start,
+               const Certificate& cert, double margin_s) {
     const Scenario& s = problem.scenario();
     const ControlPlan plan = problem.Decode(x);
     const Trajectory predicted = problem.Simulate(x, ReferenceSteps(s, plan.dt_p_s));
     const Trajectory planned = problem.Simulate(x, StepsPerSegment(plan.dt_p_s, s.cptd.max_step_s));
     PlanContext ctx;
     ctx.job_id = job_id_;
-    ctx.plan_id = ++plan_id_;
+    ctx.plan_id = plan_id_ + 1;
     ctx.revision = revision_;
     ctx.start_sim_time_s = t_start;
     ctx.start_unix_time_s = o_.clock.UnixAt(t_start);
@@ -384,15 +386,19 @@ class Planner::Impl {
       ctx.planned_terminal_error_m.push_back(
           std::hypot(e.x - m.x - off[0], e.y - m.y - off[1], e.z - m.z - off[2]));
     }
+    std::vector<msg::ControlPlan_> msgs;
+    for (int i = 0; i < s.num_uavs(); ++i) msgs.push_back(PlanToMsg(problem, x, i, predicted, ctx));
+    if (UnixNow() > o_.clock.UnixAt(t_start) - margin_s) return false;
+    ++plan_id_;
     for (int i = 0; i < s.num_uavs(); ++i) {
-      msg::ControlPlan_ m = PlanToMsg(problem, x, i, predicted, ctx);
-      plan_writers_[s.uavs[i].id]->write(&m);
+      plan_writers_[s.uavs[i].id]->write(&msgs[i]);
       TimedPlan tp{ctx.plan_id, t_start, plan.dt_p_s, plan.controls[i]};
       tracker_.AddPlan(IndexOf(s.uavs[i].id), tp);
       if (static_cast<int>(current_.size()) <= i) current_.resize(i + 1);
       current_[i] = tp;
     }
     end_s_ = t_start + plan.duration_s();
+    return true;
   }
 
   bool Job(Scenario s, std::uint64_t seed, const std::string& optimizer,
@@ -490,14 +496,13 @@ class Planner::Impl {
     const Eigen::VectorXd& x = fin.x;
     Poll();
     if (OtherPlannerNow()) return Fail(ConflictMessage(), kConflict);
-    const double late = UnixNow() - o_.clock.UnixAt(t_start);
-    if (late > -0.02) {
+    revision_ = 1;
+    if (!Publish(*problem, x, t_start, cert, 0.05)) {
+      const double late = UnixNow() - o_.clock.UnixAt(t_start);
       return Fail("missed its deadline: the plan was ready " + Fmt(late + deadline_s) +
                   " s after the states, its start was " + Fmt(deadline_s) +
                   " s after them (raise --deadline-s or lower the budget)");
     }
-    revision_ = 1;
-    Publish(*problem, x, t_start, cert);
     std::printf("%s", app::DescribeFinishedPlan(s, fin).c_str());
     if (r.cut) {
       std::printf(
@@ -676,7 +681,7 @@ class Planner::Impl {
     RefineSettings rs = app::RefineSettingsFor(s);
     rs.max_steps = 0;
     rs.stop_at = w0 + std::chrono::duration_cast<Clock::duration>(
-                          std::chrono::duration<double>(0.8 * (o_.clock.UnixAt(t_r) - UnixNow())));
+                          std::chrono::duration<double>(0.6 * (o_.clock.UnixAt(t_r) - UnixNow())));
     RefineResult rr;
     Certificate cert;
     for (const double stretch : {1.0, 1.02, 1.05, 1.1}) {
@@ -694,13 +699,12 @@ class Planner::Impl {
              std::to_string(s.cptd.segments) + " segments); the swarm flies revision " +
              std::to_string(revision_);
     }
-    const double late = UnixNow() - o_.clock.UnixAt(t_r);
-    if (late > -0.005) {
-      return "missed its deadline by " + Fmt(late) + " s (took " + Fmt(revision_wall_s_) +
-             " s; raise --revision-deadline-s)";
-    }
     ++revision_;
-    Publish(*problem, rr.x, t_r, cert);
+    if (!Publish(*problem, rr.x, t_r, cert, std::max(0.02, 0.1 * o_.revision_deadline_s))) {
+      --revision_;
+      return "missed its deadline by " + Fmt(UnixNow() - o_.clock.UnixAt(t_r)) + " s (took " +
+             Fmt(revision_wall_s_) + " s; raise --revision-deadline-s)";
+    }
     last_certificate_ = cert;
     std::fprintf(stderr,
                  "planner: revision %u from t = %.3f s: %d segment%s, T = %.3f s left, start "
