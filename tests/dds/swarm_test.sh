@@ -77,6 +77,15 @@ wait_plan_bg() {
   [ "$(cat "$tmp/planner.rc")" = 0 ] || fail "planner exited with $(cat "$tmp/planner.rc")"
   cat "$tmp/planner.out" >> "$tmp/planner.log"
 }
+fly_closed_loop() {  # fly_closed_loop ID: the swarm and a following planner, until UAV ID flies
+  start_agents 1 2 3 4 5
+  # shellcheck disable=SC2046
+  timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 20000 --starts 1 \
+    --threads 1 --progress never $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
+  planner=$!; pids+=($planner)
+  for _ in $(seq 1 300); do grep -q "flying plan" "$tmp/agent$1.log" && break; sleep 0.05; done
+  grep -q "flying plan" "$tmp/agent$1.log" || fail "agent $1 never started flying"
+}
 # The deterministic part of a plan file: decision vector and objective, as text.
 core() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(json.dumps([d['decision_vector'], d['objective']]))" "$1"; }
 
@@ -267,13 +276,7 @@ case $case in
     # taken and refuses; a rogue's plan sent as 'planner' is refused by the bound agents.
     scale=10
     agent_args=truth
-    start_agents 1 2 3 4 5
-    # shellcheck disable=SC2046
-    timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 20000 --starts 1 \
-      --threads 1 --progress never $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
-    planner=$!; pids+=($planner)
-    for _ in $(seq 1 300); do grep -q "flying plan" "$tmp/agent1.log" && break; sleep 0.05; done
-    grep -q "flying plan" "$tmp/agent1.log" || fail "agent 1 never started flying"
+    fly_closed_loop 1
     # shellcheck disable=SC2046
     timeout 60 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 2000 --starts 1 \
       --threads 1 --progress never $(clock) > "$tmp/planner2.out" 2> "$tmp/planner2.log" \
@@ -342,13 +345,7 @@ PY
     # it lost within the liveness deadline (2 s) plus 3 s, and the arrivals say why there is
     # no formation error.
     scale=10
-    start_agents 1 2 3 4 5
-    # shellcheck disable=SC2046
-    timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 20000 --starts 1 \
-      --threads 1 --progress never $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
-    planner=$!; pids+=($planner)
-    for _ in $(seq 1 300); do grep -q "flying plan" "$tmp/agent3.log" && break; sleep 0.05; done
-    grep -q "flying plan" "$tmp/agent3.log" || fail "agent 3 never started flying"
+    fly_closed_loop 3
     sleep 1
     pkill -9 -f "apiary-agent .*--uav 3 --domain $domain " || fail "could not kill agent 3"
     killed=$(date +%s.%N)
