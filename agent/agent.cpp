@@ -444,7 +444,8 @@ void RegisterAgentOptions(CLI::App& app, AgentOptions& o) {
   apiary::dds::AddClockOptions(app, o.clock);
   app.add_option("--start-sim-s", o.start_sim_s,
                  "Simulated time at which the UAV is at its scenario start state (default: "
-                 "this agent's start; started later, it begins where holding has brought it)");
+                 "this agent's start; started later, it begins where holding has brought it)")
+      ->check(CLI::Range(-1e12, 1e12));
   app.add_option("--rate-hz", o.rate_hz, "State samples per simulated second")
       ->check(CLI::Range(0.01, 1000.0))
       ->capture_default_str();

@@ -111,7 +111,6 @@ class Planner::Impl {
       plan_writers_[u.id] =
           node_.Writer<msg::ControlPlan_PubSubType>(PlanTopic(u.id), kLatchedWriter);
     }
-    started_wall_ = Clock::now();
   }
 
   // Once: plan the scenario file's target and return 0 on success. Serve: also answer requests.
@@ -193,7 +192,6 @@ class Planner::Impl {
     m.resent_chunks(farm_->stats().chunks_resent);
     m.message(message);
     status_writer_->write(&m);
-    last_status_ = m;
   }
 
   int IndexOf(int id) const {
@@ -745,12 +743,11 @@ class Planner::Impl {
   apiary::log::Throttle throttle_;
   std::optional<Certificate> last_certificate_;  // of this job's plan, once finished
   double search_t_ = 0;
-  msg::PlannerStatus_ last_status_;
   std::map<int, Clock::time_point> last_rx_;
   std::map<int, std::uint8_t> phase_;
   std::set<int> lost_;
   bool watching_ = false, following_ = false;
-  Clock::time_point watch_since_, started_wall_;
+  Clock::time_point watch_since_;
   std::string other_planner_;
   Clock::time_point other_seen_;
 };

@@ -19,11 +19,10 @@ void StateTracker::Add(int i, const StateSample& m) {
   }
 }
 
-void StateTracker::AddPlan(int i, const TimedPlan& p) { plans_[i].push_back(p); }
-
-void StateTracker::Clear() {
-  samples_.clear();
-  plans_.clear();
+void StateTracker::AddPlan(int i, const TimedPlan& p) {
+  auto& v = plans_[i];
+  v.push_back(p);
+  if (v.size() > 64) v.erase(v.begin());
 }
 
 bool StateTracker::Has(int i) const {

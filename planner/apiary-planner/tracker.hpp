@@ -29,9 +29,9 @@ class StateTracker {
 
   // A published state of UAV index i; samples older than the newest are ignored.
   void Add(int i, const StateSample& m);
-  // A plan this planner sent UAV index i (in the order they were published).
+  // A plan this planner sent UAV index i (in the order they were published; the last 64
+  // are kept, more than a manoeuvre's revisions).
   void AddPlan(int i, const TimedPlan& p);
-  void Clear();  // a new job: forget samples and plans
 
   bool Has(int i) const;
   const StateSample* Latest(int i) const;

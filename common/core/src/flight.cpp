@@ -108,6 +108,8 @@ void UavFlight::Step(double t_end, double h, const Control& u_cmd, bool holding)
 
 void UavFlight::AdvanceTo(double t, const StepFn& on_step) {
   const double h_hold = s_->cptd.reference_step_s;
+  // Plans over before now are history (a serving agent flies many): keep the last one.
+  while (plans_.size() > 1 && CutAt(0) <= t_ - kSameTime) plans_.erase(plans_.begin());
   for (;;) {
     // The leg at t_: a plan's segment, or holding until the next plan's start.
     std::size_t i = plans_.size();

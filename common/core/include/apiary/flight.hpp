@@ -83,7 +83,8 @@ class UavFlight {
   const UavState& state() const { return x_; }
   // The plan flown at time(), or nullptr while holding.
   const TimedPlan* active() const;
-  // The last plan scheduled (flying, pending or ended), or nullptr.
+  // The last plan scheduled (flying, pending or ended), or nullptr. Plans that ended before
+  // time() are dropped, all but the last.
   const TimedPlan* last() const { return plans_.empty() ? nullptr : &plans_.back(); }
   // First time the flight left the model (speed or flight-path limit), if it did.
   std::optional<double> left_model_at() const { return left_at_; }
