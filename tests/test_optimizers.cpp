@@ -89,6 +89,73 @@ TEST_P(EachOptimizer, SerialAndThreadPoolEvaluatorsGiveIdenticalRuns) {
   EXPECT_EQ(a.evaluations, b.evaluations);
 }
 
+// Hands finished batches back newest first: replies in another order than sent.
+class ReversingEvaluator final : public BatchEvaluator {
+ public:
+  void Evaluate(const Problem& p, const CandidateBatch& X, std::vector<Objective>& out) override {
+    serial_.Evaluate(p, X, out);
+  }
+  std::uint64_t Submit(const Problem& p, const CandidateBatch& X) override {
+    held_.push_back({next_++, {}});
+    serial_.Evaluate(p, X, held_.back().second);
+    most_held_ = std::max(most_held_, held_.size());
+    return held_.back().first;
+  }
+  std::uint64_t WaitAny(std::vector<Objective>& out) override {
+    const std::uint64_t t = held_.back().first;
+    out = std::move(held_.back().second);
+    held_.pop_back();
+    return t;
+  }
+  std::size_t most_held_ = 0;
+
+ private:
+  SerialEvaluator serial_;
+  std::uint64_t next_ = 1;
+  std::vector<std::pair<std::uint64_t, std::vector<Objective>>> held_;
+};
+
+TEST_P(EachOptimizer, SideBySideSearchesAreEachTheSearchAlone) {
+  Scenario s = testing::TwoUavScenario();
+  s.cptd.segments = 3;
+  s.cptd.substeps = 10;
+  s.cptd.dt_max_s = 100;
+  const FormationProblem p(s);
+  const Budget budget = Budget::Evaluations(1234);  // not a whole number of batches
+  const std::vector<std::uint64_t> seeds = {7, 8, 9};
+  SerialEvaluator serial;
+  ThreadPoolEvaluator pool(2);
+  ReversingEvaluator reversing;
+  for (BatchEvaluator* ev : std::vector<BatchEvaluator*>{&pool, &reversing}) {
+    std::vector<std::unique_ptr<Optimizer>> owned;
+    std::vector<Optimizer*> opts;
+    for (auto seed : seeds) {
+      owned.push_back(MakeOptimizer(GetParam(), SmallSettings(), p, seed));
+      opts.push_back(owned.back().get());
+    }
+    long long last_total = 0;
+    const std::vector<RunResult> all =
+        MinimizeAll(opts, p, *ev, budget, seeds, [&](const TracePoint& t) {
+          EXPECT_GE(t.evaluations, last_total);  // progress counts every search
+          last_total = t.evaluations;
+        });
+    ASSERT_EQ(all.size(), seeds.size());
+    EXPECT_GT(last_total, budget.amount);  // cycles end inside the last batch or not at all
+    EXPECT_LE(last_total, 3 * budget.amount);
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+      const RunResult alone = RunOne(GetParam(), p, seeds[k], budget, serial);
+      EXPECT_EQ(all[k].seed, seeds[k]);
+      EXPECT_EQ(all[k].best_x, alone.best_x) << GetParam() << " search " << k;
+      EXPECT_EQ(all[k].best.J, alone.best.J);
+      EXPECT_EQ(all[k].evaluations, alone.evaluations);
+      ASSERT_EQ(all[k].trace.size(), alone.trace.size());
+      for (std::size_t c = 0; c < alone.trace.size(); ++c)
+        EXPECT_EQ(all[k].trace[c].evaluations, alone.trace[c].evaluations);
+    }
+  }
+  EXPECT_EQ(reversing.most_held_, seeds.size());  // all three were in flight at once
+}
+
 TEST_P(EachOptimizer, StaysInsideTheBounds) {
   const TestFunctionProblem f(TestFunction::kRosenbrock, 6);
   SerialEvaluator ev;

@@ -2,6 +2,7 @@
 // thread pool on the same problem and batches, and the farm's dispatch overhead.
 // Starts its own workers (loopback, a domain of its own) and stops them at the end.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -28,12 +29,90 @@ double TimeBatches(BatchEvaluator& ev, const Problem& p, const CandidateBatch& X
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// `batches` batches of X with `inflight` of them travelling at once (Submit / WaitAny), as
+// the plan's side-by-side starts drive the evaluator.
+double TimeInflight(BatchEvaluator& ev, const Problem& p, const CandidateBatch& X, int batches,
+                    int inflight) {
+  std::vector<Objective> out;
+  ev.Evaluate(p, X, out);  // warm-up
+  const auto t0 = std::chrono::steady_clock::now();
+  int sent = 0, done = 0;
+  for (; sent < std::min(inflight, batches); ++sent) ev.Submit(p, X);
+  while (done < batches) {
+    ev.WaitAny(out);
+    ++done;
+    if (sent < batches) {
+      ev.Submit(p, X);
+      ++sent;
+    }
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+// The round trip of `n` one-at-a-time batches of `m` candidates, in microseconds: median and
+// p99 of the whole, and the median of each step (ChunkTiming).
+// The medians of each step of the chunks in `log`, and the round trip's p99, in
+// microseconds; printed as one row.
+nlohmann::json Summarise(const std::vector<ChunkTiming>& log, const std::string& label) {
+  auto us = [&](auto field) {
+    std::vector<double> v;
+    for (const ChunkTiming& t : log) v.push_back(1e-3 * static_cast<double>(field(t)));
+    return v;
+  };
+  const auto rt = us([](const ChunkTiming& t) { return t.round_trip; });
+  nlohmann::json j = {
+      {"label", label},
+      {"chunks", log.size()},
+      {"round_trip_us_median", Quantile(rt, 0.5)},
+      {"round_trip_us_p99", Quantile(rt, 0.99)},
+      {"serialise_us_median", Quantile(us([](const ChunkTiming& t) { return t.serialise; }), 0.5)},
+      {"transport_us_median",
+       Quantile(us([](const ChunkTiming& t) { return t.transport(); }), 0.5)},
+      {"worker_queue_us_median",
+       Quantile(us([](const ChunkTiming& t) { return t.worker_queue; }), 0.5)},
+      {"evaluation_us_median",
+       Quantile(us([](const ChunkTiming& t) { return t.evaluation; }), 0.5)},
+      {"reply_us_median", Quantile(us([](const ChunkTiming& t) { return t.reply; }), 0.5)},
+      {"wake_us_median", Quantile(us([](const ChunkTiming& t) { return t.wake; }), 0.5)},
+  };
+  std::printf("%-28s %8.0f %8.0f %10.1f %10.1f %8.1f %8.1f %8.1f %8.1f\n", label.c_str(),
+              j["round_trip_us_median"].get<double>(), j["round_trip_us_p99"].get<double>(),
+              j["serialise_us_median"].get<double>(), j["transport_us_median"].get<double>(),
+              j["worker_queue_us_median"].get<double>(), j["evaluation_us_median"].get<double>(),
+              j["reply_us_median"].get<double>(), j["wake_us_median"].get<double>());
+  return j;
+}
+
+// The round trip of `n` one-at-a-time batches of `m` candidates.
+nlohmann::json RoundTrip(FarmEvaluator& farm, const Problem& p, const CandidateBatch& X, int m,
+                         int n) {
+  std::vector<ChunkTiming> log;
+  const CandidateBatch part = X.leftCols(m);
+  std::vector<Objective> out;
+  for (int k = 0; k < 20; ++k) farm.Evaluate(p, part, out);  // warm-up
+  farm.set_timing_log(&log);
+  for (int k = 0; k < n; ++k) farm.Evaluate(p, part, out);
+  farm.set_timing_log(nullptr);
+  nlohmann::json j = Summarise(log, std::to_string(m) + " alone");
+  j["candidates"] = m;
+  return j;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"apiary-farm-bench - DDS worker farm vs in-process thread pool"};
   std::string scenario = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml", json, kernel = "auto";
-  int domain = 43, batches = 30, batch = 900, chunk = 500;
+  int domain = 43, batches = 30, batch = 900, chunk = 500, inflight = 4, narrow = 16,
+      round_trips = 500;
   app.add_option("--scenario", scenario)->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--domain", domain)->check(CLI::Range(0, 232))->capture_default_str();
   app.add_option("--batches", batches, "Timed batches per configuration")
@@ -45,6 +124,16 @@ int main(int argc, char** argv) {
   app.add_option("--chunk-size", chunk, "At most this many candidates per DDS sample")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  app.add_option("--inflight", inflight,
+                 "Narrow batches travelling at once (the plan's side-by-side starts)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--narrow", narrow, "Candidates per narrow batch (16: CMA-ES's lambda on the V5)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--round-trips", round_trips, "Timed one-at-a-time batches per round-trip row")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   app.add_option("--kernel", kernel, "Evaluation kernel (auto, scalar, sse2, avx2, avx512)")
       ->check(CLI::IsMember(KernelChoices()))
       ->capture_default_str();
@@ -53,29 +142,40 @@ int main(int argc, char** argv) {
   try {
     const Scenario sc = LoadScenarioFile(scenario);
     const FormationProblem problem(sc, ParseKernel(kernel));
-    std::printf("%s, %s kernel, %d batches of %d\n", sc.name.c_str(),
-                KernelName(problem.kernel()).c_str(), batches, batch);
-    const CandidateBatch X = app::NearTrim(problem, batch, 11);
-    const double evals = static_cast<double>(batch) * batches;
+    std::printf("%s (D = %d), %s kernel: %d batches of %d; %d x %d in flight\n", sc.name.c_str(),
+                problem.dimension(), KernelName(problem.kernel()).c_str(), batches, batch, inflight,
+                narrow);
+    const CandidateBatch X = app::NearTrim(problem, std::max(batch, narrow), 11);
+    const CandidateBatch wide = X.leftCols(batch), small = X.leftCols(narrow);
+    const int narrow_batches = std::max(inflight, batches * batch / narrow);
     nlohmann::json rows = nlohmann::json::array();
-    std::printf("%-26s %12s %14s\n", "evaluator", "evals/s", "ms/batch");
-    auto row = [&](const std::string& name, double wall) {
-      std::printf("%-26s %12.0f %14.2f\n", name.c_str(), evals / wall, 1e3 * wall / batches);
-      rows.push_back({{"evaluator", name},
-                      {"evals_per_s", evals / wall},
-                      {"ms_per_batch", 1e3 * wall / batches}});
+    std::printf("%-40s %12s %14s\n", "evaluator", "evals/s", "ms/batch");
+    auto row = [&](const std::string& name, double wall, int n, int m) {
+      const double evals = static_cast<double>(n) * m;
+      std::printf("%-40s %12.0f %14.3f\n", name.c_str(), evals / wall, 1e3 * wall / n);
+      rows.push_back(
+          {{"evaluator", name}, {"evals_per_s", evals / wall}, {"ms_per_batch", 1e3 * wall / n}});
       return evals / wall;
     };
+    const std::string narrow_name =
+        std::to_string(inflight) + " x " + std::to_string(narrow) + " in flight";
     SerialEvaluator serial;
     ThreadPoolEvaluator pool(2);
-    row("in-process, 1 thread", TimeBatches(serial, problem, X, batches));
-    const double pool2 = row("in-process, 2 threads", TimeBatches(pool, problem, X, batches));
-    double farm2 = 0, overhead_ms = 0, latency_ms = 0;
-    for (int workers : {1, 2}) {
+    row("in-process, 1 thread", TimeBatches(serial, problem, wide, batches), batches, batch);
+    const double pool2 =
+        row("in-process, 2 threads", TimeBatches(pool, problem, wide, batches), batches, batch);
+    const double pool2_narrow =
+        row("in-process, 2 threads, " + narrow_name,
+            TimeInflight(pool, problem, small, narrow_batches, inflight), narrow_batches, narrow);
+
+    // Starts `workers` worker processes on this domain, runs fn on a farm over them, stops them.
+    std::uint32_t job = 100;
+    auto with_farm = [&](int workers, int chunks_per_worker, const auto& fn) {
       Node node({domain, Network::kLoopback, "", "farm-bench", ""});
       FarmOptions fo;
       fo.fallback = FarmOptions::Fallback::kWait;
       fo.chunk_size = chunk;
+      fo.chunks_per_worker = chunks_per_worker;
       FarmEvaluator farm(node, fo);
       std::vector<std::unique_ptr<service::ChildProcess>> procs;
       const std::string bin = service::ExecutableDir();
@@ -86,34 +186,60 @@ int main(int argc, char** argv) {
                                      "--domain", std::to_string(domain)},
             "/dev/null"));
       }
-      farm.SetProblem(problem, 100 + static_cast<std::uint32_t>(workers));
+      farm.SetProblem(problem, ++job);
       if (farm.WaitForWorkers(workers, std::chrono::seconds(20)) < workers)
         throw DdsError("workers did not come up");
-      const double wall = TimeBatches(farm, problem, X, batches);
-      const double r =
-          row("DDS farm, " + std::to_string(workers) + " worker" + (workers == 1 ? "" : "s"), wall);
-      if (workers == 2) {
-        farm2 = r;
-        // Round trip of a one-candidate batch: the fixed cost of one dispatch.
-        const CandidateBatch one = X.leftCols(1);
-        const int n = 200;
-        const double w1 = TimeBatches(farm, problem, one, n);
-        latency_ms = 1e3 * w1 / n;
-        overhead_ms = 1e3 * wall / batches - 1e3 * (evals / pool2) / batches;
-      }
+      fn(farm);
       for (auto& p : procs) p->Stop();
+    };
+    double farm2 = 0, farm2_narrow = 0;
+    for (int workers : {1, 2}) {
+      with_farm(workers, 2, [&](FarmEvaluator& farm) {
+        const std::string name =
+            "DDS farm, " + std::to_string(workers) + " worker" + (workers == 1 ? "" : "s");
+        const double r = row(name, TimeBatches(farm, problem, wide, batches), batches, batch);
+        const double rn = row(name + ", " + narrow_name,
+                              TimeInflight(farm, problem, small, narrow_batches, inflight),
+                              narrow_batches, narrow);
+        if (workers == 2) {
+          farm2 = r;
+          farm2_narrow = rn;
+        }
+      });
     }
-    std::printf("\n2 DDS workers reach %.1f%% of the 2-thread in-process throughput\n",
-                100 * farm2 / pool2);
     std::printf(
-        "dispatch overhead: %.2f ms per %d-candidate batch (farm minus pool), %.3f ms round trip "
-        "for a 1-candidate batch\n",
-        overhead_ms, batch, latency_ms);
+        "\n2 DDS workers / 2 in-process threads: %.1f%% (%d-candidate batches), %.1f%% (%s)\n",
+        100 * farm2 / pool2, batch, 100 * farm2_narrow / pool2_narrow, narrow_name.c_str());
+
+    // The round trip of one batch at a time, as one chunk to one worker: its fixed cost.
+    nlohmann::json trips = nlohmann::json::array();
+    std::printf("\nround trip of one batch (1 worker, one chunk), us: median over %d\n",
+                round_trips);
+    std::printf("%-28s %8s %8s %10s %10s %8s %8s %8s %8s\n", "candidates", "median", "p99",
+                "serialise", "transport", "queue", "eval", "reply", "wake");
+    with_farm(1, 1, [&](FarmEvaluator& farm) {
+      for (int m : {1, narrow}) trips.push_back(RoundTrip(farm, problem, X, m, round_trips));
+    });
+    // The same chunks with `inflight` batches travelling: where pipelining's time goes.
+    for (int workers : {1, 2}) {
+      with_farm(workers, 1, [&](FarmEvaluator& farm) {
+        std::vector<ChunkTiming> log;
+        farm.set_timing_log(&log);
+        TimeInflight(farm, problem, small, round_trips, inflight);
+        farm.set_timing_log(nullptr);
+        trips.push_back(Summarise(log, std::to_string(narrow) + ", " +
+                                           narrow_name.substr(0, narrow_name.find(' ')) +
+                                           " in flight, " + std::to_string(workers) + "w"));
+      });
+    }
     if (!json.empty()) {
-      app::WriteJsonFile(json, {{"rows", rows},
+      app::WriteJsonFile(json, {{"scenario", sc.name},
+                                {"dimension", problem.dimension()},
+                                {"kernel", KernelName(problem.kernel())},
+                                {"rows", rows},
                                 {"farm2_over_pool2", farm2 / pool2},
-                                {"overhead_ms_per_batch", overhead_ms},
-                                {"round_trip_ms", latency_ms}});
+                                {"farm2_over_pool2_inflight", farm2_narrow / pool2_narrow},
+                                {"round_trips", trips}});
     }
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "apiary-farm-bench: error: %s\n", apiary::kOutOfMemory);

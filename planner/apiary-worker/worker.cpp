@@ -49,7 +49,9 @@ bool Worker::OnProblem(const msg::EvalProblem_& p) {
   }
 }
 
-std::optional<msg::EvalResult_> Worker::OnBatch(const msg::EvalBatch_& b) {
+std::optional<msg::EvalResult_> Worker::OnBatch(const msg::EvalBatch_& b, std::uint64_t queue_ns) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   const std::string why = problem_
                               ? CheckBatch(b, job_id_, problem_->dimension())
                               : "batch " + std::to_string(b.batch_id()) + ": no problem held yet";
@@ -60,6 +62,7 @@ std::optional<msg::EvalResult_> Worker::OnBatch(const msg::EvalBatch_& b) {
   }
   const Eigen::Map<const CandidateBatch> X(b.candidates().data(), problem_->dimension(), b.count());
   evaluator_->Evaluate(*problem_, X, out_);
+  const auto t1 = Clock::now();
   evaluated_ += b.count();
   msg::EvalResult_ r;
   r.worker(o_.name);
@@ -67,6 +70,13 @@ std::optional<msg::EvalResult_> Worker::OnBatch(const msg::EvalBatch_& b) {
   r.batch_id(b.batch_id());
   r.first_index(b.first_index());
   FillResult(r, out_);
+  auto ns = [](Clock::duration d) {
+    return static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(d).count());
+  };
+  r.queue_ns(queue_ns);
+  r.eval_ns(ns(t1 - t0));
+  r.build_ns(ns(Clock::now() - t1));
   return r;
 }
 
@@ -104,9 +114,12 @@ void Worker::Run(const std::atomic<bool>& stop) {
       if (OnProblem(*p)) send_announce(0);
     }
     if (std::chrono::steady_clock::now() - last_announce > 500ms) send_announce(0);
-    auto b = batches.Pop(20ms);
+    auto b = batches.PopReceived(20ms);
     if (!b) continue;
-    if (auto r = OnBatch(*b)) {
+    const auto waited = std::chrono::steady_clock::now() - b->at;
+    if (auto r = OnBatch(
+            b->data, static_cast<std::uint64_t>(
+                         std::chrono::duration_cast<std::chrono::nanoseconds>(waited).count()))) {
       if (!results->write(&*r)) log::Warning("could not write a result");
     }
   }

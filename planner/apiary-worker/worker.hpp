@@ -45,7 +45,8 @@ class Worker {
   // Takes a problem sample; false (counted as rejected, logged) if it is invalid.
   bool OnProblem(const msg::EvalProblem_& problem);
   // Evaluates a batch for the held problem; nothing (counted, logged) if it is invalid.
-  std::optional<msg::EvalResult_> OnBatch(const msg::EvalBatch_& batch);
+  // `queue_ns`: how long the batch waited since it arrived (reported in the result).
+  std::optional<msg::EvalResult_> OnBatch(const msg::EvalBatch_& batch, std::uint64_t queue_ns = 0);
   msg::WorkerAnnounce_ Announcement(std::uint8_t state) const;
 
   // Joins the domain and serves until `stop` becomes true.

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <optional>
 #include <stdexcept>
 
 #include "algorithms.hpp"
@@ -168,26 +170,22 @@ std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name, const Optimize
 
 RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evaluator,
                    const Budget& budget, std::uint64_t seed, const ProgressFn& progress) {
+  return MinimizeAll({&opt}, problem, evaluator, budget, {seed}, progress).front();
+}
+
+std::vector<RunResult> MinimizeAll(const std::vector<Optimizer*>& opts, const Problem& problem,
+                                   BatchEvaluator& evaluator, const Budget& budget,
+                                   const std::vector<std::uint64_t>& seeds,
+                                   const ProgressFn& progress) {
+  using Clock = std::chrono::steady_clock;
   if (budget.amount < 0) {
     throw std::invalid_argument("budget = " + std::to_string(budget.amount) + ": must be >= 0");
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  RunResult r;
-  r.optimizer = opt.name();
-  r.seed = seed;
-  std::vector<Objective> results;
-  int recorded_cycle = -1;
+  if (seeds.size() != opts.size()) {
+    throw std::invalid_argument("MinimizeAll: " + std::to_string(opts.size()) + " searches but " +
+                                std::to_string(seeds.size()) + " seeds");
+  }
   const bool by_evals = budget.kind == Budget::Kind::kEvaluations;
-  long long made = 0;  // evaluations actually made (the optimiser counts whole batches)
-  auto done = [&] {
-    if (!opt.has_best()) return false;  // always evaluate (part of) the initial population
-    if (by_evals ? made >= budget.amount : opt.cycles() >= budget.amount) return true;
-    if (budget.stop_at && std::chrono::steady_clock::now() >= *budget.stop_at) {
-      r.cut = true;
-      return true;
-    }
-    return false;
-  };
   // An evaluation budget is honoured exactly: of a batch that would overshoot it, only the
   // first candidates it still pays for are evaluated (at least one, so that an optimiser
   // always has a best); the others are told J = +inf, "never evaluated", and the run ends.
@@ -196,41 +194,92 @@ RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evalu
       std::numeric_limits<double>::infinity();
   unevaluated.T = std::numeric_limits<double>::infinity();
   unevaluated.in_model = false;
-  std::vector<Objective> part;
-  std::chrono::steady_clock::duration in_optimizer{0};
-  while (!done()) {
-    const auto a0 = std::chrono::steady_clock::now();
-    const CandidateBatch& X = opt.Ask();
-    const auto a1 = std::chrono::steady_clock::now();
-    const long long cols = X.cols();
-    const long long pay = by_evals ? std::min(cols, std::max(1LL, budget.amount - made)) : cols;
-    if (pay == cols) {
-      evaluator.Evaluate(problem, X, results);
-    } else {
-      evaluator.Evaluate(problem, X.leftCols(pay), part);
-      results.assign(static_cast<std::size_t>(cols), unevaluated);
-      std::copy(part.begin(), part.end(), results.begin());
+
+  struct Search {
+    Optimizer* opt = nullptr;
+    RunResult r;
+    long long made = 0;  // evaluations actually made (the optimiser counts whole batches)
+    long long cols = 0, pay = 0;
+    int recorded_cycle = -1;
+    Clock::time_point t0;
+    Clock::duration in_optimizer{0};
+  };
+  std::vector<Search> searches(opts.size());
+  std::map<std::uint64_t, std::size_t> by_ticket;
+  long long all_made = 0;
+  std::optional<Objective> all_best;
+
+  auto done = [&](Search& s) {
+    if (!s.opt->has_best()) return false;  // always evaluate (part of) the initial population
+    if (by_evals ? s.made >= budget.amount : s.opt->cycles() >= budget.amount) return true;
+    if (budget.stop_at && Clock::now() >= *budget.stop_at) {
+      s.r.cut = true;
+      return true;
     }
-    made += pay;
-    const auto t1 = std::chrono::steady_clock::now();
-    opt.Tell(results);
-    in_optimizer += (a1 - a0) + (std::chrono::steady_clock::now() - t1);
-    if (opt.cycles() != recorded_cycle && opt.has_best()) {
-      recorded_cycle = opt.cycles();
-      r.trace.push_back({opt.cycles(), made, opt.best()});
-      if (progress) progress(r.trace.back());
+    return false;
+  };
+  auto finish = [&](Search& s) {
+    RunResult& r = s.r;
+    if (r.trace.empty() || r.trace.back().evaluations != s.made) {
+      r.trace.push_back({s.opt->cycles(), s.made, s.opt->best()});
     }
+    r.best_x = s.opt->best_x();
+    r.best = s.opt->best();
+    r.evaluations = s.made;
+    r.cycles = s.opt->cycles();
+    r.wall_s = std::chrono::duration<double>(Clock::now() - s.t0).count();
+    r.optimizer_s = std::chrono::duration<double>(s.in_optimizer).count();
+  };
+  auto launch = [&](std::size_t k) {
+    Search& s = searches[k];
+    if (done(s)) {
+      finish(s);
+      return;
+    }
+    const auto a0 = Clock::now();
+    const CandidateBatch& X = s.opt->Ask();
+    s.in_optimizer += Clock::now() - a0;
+    s.cols = X.cols();
+    s.pay = by_evals ? std::min(s.cols, std::max(1LL, budget.amount - s.made)) : s.cols;
+    const std::uint64_t ticket = s.pay == s.cols
+                                     ? evaluator.Submit(problem, X)
+                                     : evaluator.Submit(problem, CandidateBatch(X.leftCols(s.pay)));
+    by_ticket[ticket] = k;
+  };
+
+  for (std::size_t k = 0; k < opts.size(); ++k) {
+    searches[k].opt = opts[k];
+    searches[k].r.optimizer = opts[k]->name();
+    searches[k].r.seed = seeds[k];
+    searches[k].t0 = Clock::now();
   }
-  if (r.trace.empty() || r.trace.back().evaluations != made) {
-    r.trace.push_back({opt.cycles(), made, opt.best()});
+  for (std::size_t k = 0; k < searches.size(); ++k) launch(k);
+  std::vector<Objective> results;
+  while (!by_ticket.empty()) {
+    const std::uint64_t ticket = evaluator.WaitAny(results);
+    const auto it = by_ticket.find(ticket);
+    if (it == by_ticket.end()) throw std::logic_error("MinimizeAll: a batch it did not submit");
+    const std::size_t k = it->second;
+    by_ticket.erase(it);
+    Search& s = searches[k];
+    if (s.pay < s.cols) results.resize(static_cast<std::size_t>(s.cols), unevaluated);
+    s.made += s.pay;
+    all_made += s.pay;
+    const auto t1 = Clock::now();
+    s.opt->Tell(results);
+    s.in_optimizer += Clock::now() - t1;
+    if (s.opt->cycles() != s.recorded_cycle && s.opt->has_best()) {
+      s.recorded_cycle = s.opt->cycles();
+      s.r.trace.push_back({s.opt->cycles(), s.made, s.opt->best()});
+      if (!all_best || s.opt->best().J < all_best->J) all_best = s.opt->best();
+      if (progress) progress({s.opt->cycles(), all_made, *all_best});
+    }
+    launch(k);
   }
-  r.best_x = opt.best_x();
-  r.best = opt.best();
-  r.evaluations = made;
-  r.cycles = opt.cycles();
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.optimizer_s = std::chrono::duration<double>(in_optimizer).count();
-  return r;
+  std::vector<RunResult> out;
+  out.reserve(searches.size());
+  for (Search& s : searches) out.push_back(std::move(s.r));
+  return out;
 }
 
 }  // namespace apiary

@@ -37,6 +37,10 @@ FarmEvaluator::~FarmEvaluator() {
 void FarmEvaluator::SetProblem(const FormationProblem& problem, std::uint32_t job_id) {
   job_id_ = job_id;
   sent_.clear();
+  // Batches of an abandoned job (an error cut its search) are dropped with it.
+  calls_.clear();
+  finished_.clear();
+  for (auto& [name, w] : workers_) w.inflight = 0;
   msg::EvalProblem_ m = ProblemToMsg(problem.scenario(), job_id, problem.kernel());
   if (!problem_writer_->write(&m)) throw DdsError("cannot write the evaluation problem");
 }
@@ -122,41 +126,80 @@ int FarmEvaluator::WaitForWorkers(int n, std::chrono::milliseconds timeout) {
   return have;
 }
 
-void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
-                             std::vector<Objective>& out) {
+std::uint64_t ChunkTiming::transport() const {
+  const std::uint64_t known = serialise + worker_queue + evaluation + reply + wake;
+  return round_trip > known ? round_trip - known : 0;
+}
+
+namespace {
+
+std::uint64_t Nanoseconds(Clock::duration d) {
+  return static_cast<std::uint64_t>(
+      std::max<long long>(0, std::chrono::duration_cast<std::chrono::nanoseconds>(d).count()));
+}
+
+}  // namespace
+
+std::uint64_t FarmEvaluator::Submit(const Problem& problem, const CandidateBatch& X) {
+  const std::uint64_t ticket = next_ticket_++;
+  Call& call = calls_[ticket];
+  call.problem = &problem;
+  call.X = X;
   const int m = static_cast<int>(X.cols());
-  const int dim = static_cast<int>(X.rows());
-  out.assign(m, Objective{});
-  struct Chunk {
-    int first = 0, count = 0;
-    std::uint64_t batch_id = 0;
-    std::string worker;            // empty: not assigned
-    std::uint64_t generation = 0;  // of the worker when sent
-    Clock::time_point sent;
-    bool done = false;
-  };
-  std::vector<Chunk> chunks;
+  call.out.assign(m, Objective{});
   // Few large chunks keep the messaging cost low; a couple per worker keeps them all busy
-  // to the end of the batch.
+  // to the end of a batch. With several batches in flight each gets fewer chunks: the
+  // other batches keep the workers busy meanwhile.
   const int ready = std::max(1, ready_workers());
-  const int pieces = ready * options_.chunks_per_worker;
+  const int travelling = static_cast<int>(calls_.size() - finished_.size());
+  const int pieces =
+      std::max(1, (ready * options_.chunks_per_worker + travelling - 1) / travelling);
   const int size = std::max(1, std::min(options_.chunk_size, (m + pieces - 1) / pieces));
   for (int first = 0; first < m; first += size) {
     Chunk c;
     c.first = first;
     c.count = std::min(size, m - first);
-    chunks.push_back(c);
+    call.chunks.push_back(c);
   }
-  const std::uint64_t call = ++calls_;
-  auto& by_batch = sent_;  // every batch id of this job (the recent ones), by id
-  int remaining = static_cast<int>(chunks.size());
-  auto no_worker_since = Clock::now();
+  call.remaining = static_cast<int>(call.chunks.size());
+  if (call.remaining == 0) {
+    finished_.push_back(ticket);
+  } else {
+    if (travelling == 1) no_worker_since_ = Clock::now();
+    Pump(std::chrono::milliseconds(0));  // send it now
+  }
+  return ticket;
+}
 
-  while (remaining > 0) {
-    Poll();
-    const auto now = Clock::now();
-    // Reassign chunks whose worker died or that timed out.
-    for (auto& c : chunks) {
+std::uint64_t FarmEvaluator::WaitAny(std::vector<Objective>& out) {
+  if (calls_.empty()) throw std::logic_error("FarmEvaluator::WaitAny: nothing submitted");
+  while (finished_.empty()) Pump(2ms);
+  const std::uint64_t ticket = finished_.front();
+  finished_.pop_front();
+  return Collect(ticket, out);
+}
+
+void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
+                             std::vector<Objective>& out) {
+  const std::uint64_t ticket = Submit(problem, X);
+  while (calls_.at(ticket).remaining > 0) Pump(2ms);
+  finished_.erase(std::find(finished_.begin(), finished_.end(), ticket));
+  Collect(ticket, out);
+}
+
+std::uint64_t FarmEvaluator::Collect(std::uint64_t ticket, std::vector<Objective>& out) {
+  auto it = calls_.find(ticket);
+  out = std::move(it->second.out);
+  calls_.erase(it);
+  return ticket;
+}
+
+void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
+  Poll();
+  const auto now = Clock::now();
+  // Reassign chunks whose worker died or that timed out.
+  for (auto& [ticket, call] : calls_) {
+    for (auto& c : call.chunks) {
       if (c.done || c.worker.empty()) continue;
       Worker& w = workers_[c.worker];
       const bool late = now - c.sent > std::chrono::duration<double>(options_.chunk_timeout_s);
@@ -173,29 +216,38 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
         ++stats_.chunks_resent;
       }
     }
-    // Assign unassigned chunks to the least-loaded ready workers.
-    bool any_ready = false;
-    for (auto& c : chunks) {
+  }
+  // Assign unassigned chunks, oldest batch first, to the least-loaded ready workers.
+  bool any_ready = false;
+  for (auto& [name, w] : workers_) any_ready = any_ready || Ready(w);
+  bool full = false;
+  for (auto& [ticket, call] : calls_) {
+    if (full) break;
+    const int dim = static_cast<int>(call.X.rows());
+    for (auto& c : call.chunks) {
       if (c.done || !c.worker.empty()) continue;
       Worker* best = nullptr;
       std::string best_name;
       for (auto& [name, w] : workers_) {
         if (!Ready(w)) continue;
-        any_ready = true;
         if (w.inflight < options_.max_inflight && (!best || w.inflight < best->inflight)) {
           best = &w;
           best_name = name;
         }
       }
-      if (!best) break;
+      if (!best) {
+        full = true;
+        break;
+      }
+      const auto t0 = Clock::now();
       msg::EvalBatch_ b;
       b.job_id(job_id_);
       b.batch_id(next_batch_id_++);
       b.first_index(static_cast<std::uint32_t>(c.first));
       b.count(static_cast<std::uint32_t>(c.count));
       b.dimension(static_cast<std::uint32_t>(dim));
-      b.candidates().assign(X.col(c.first).data(),
-                            X.col(c.first).data() + static_cast<std::size_t>(c.count) * dim);
+      b.candidates().assign(call.X.col(c.first).data(),
+                            call.X.col(c.first).data() + static_cast<std::size_t>(c.count) * dim);
       if (!best->writer->write(&b)) {
         best->alive = false;
         continue;
@@ -203,85 +255,105 @@ void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
       c.batch_id = b.batch_id();
       c.worker = best_name;
       c.generation = best->generation;
-      c.sent = now;
+      c.sent = t0;
+      c.serialise_ns = Nanoseconds(Clock::now() - t0);
       ++best->inflight;
-      by_batch[c.batch_id] =
-          Sent{call, static_cast<int>(&c - chunks.data()), best_name, best->participant, false};
-      while (by_batch.size() > kRememberedBatches) by_batch.erase(by_batch.begin());
+      sent_[c.batch_id] = Sent{ticket, static_cast<int>(&c - call.chunks.data()), best_name,
+                               best->participant, false};
+      while (sent_.size() > kRememberedBatches) sent_.erase(sent_.begin());
       ++stats_.chunks_sent;
       stats_.workers_used.insert(best_name);
     }
-    if (any_ready) no_worker_since = now;
-    for (auto& [name, w] : workers_) any_ready = any_ready || Ready(w);
-    // No worker at all: evaluate here, or wait.
-    if (!any_ready) {
-      if (options_.fallback == FarmOptions::Fallback::kLocal) {
-        for (auto& c : chunks) {
+  }
+  if (any_ready) no_worker_since_ = now;
+  // No worker at all: evaluate here, or wait.
+  if (!any_ready) {
+    if (options_.fallback == FarmOptions::Fallback::kLocal) {
+      for (auto& [ticket, call] : calls_) {
+        for (auto& c : call.chunks) {
           if (c.done || !c.worker.empty()) continue;
           std::vector<Objective> part;
-          local_->Evaluate(problem, X.middleCols(c.first, c.count), part);
-          std::copy(part.begin(), part.end(), out.begin() + c.first);
+          local_->Evaluate(*call.problem, call.X.middleCols(c.first, c.count), part);
+          std::copy(part.begin(), part.end(), call.out.begin() + c.first);
           c.done = true;
-          --remaining;
           ++stats_.chunks_local;
-        }
-        if (remaining == 0) break;
-      } else if (now - no_worker_since >
-                 std::chrono::duration<double>(options_.wait_for_workers_s)) {
-        throw DdsError("no worker holding job " + std::to_string(job_id_) + " for " +
-                       std::to_string(options_.wait_for_workers_s) + " s (workers mode: wait)");
-      }
-    }
-    // Collect replies.
-    auto received = results_.PopReceived(2ms);
-    while (received) {
-      const msg::EvalResult_& r = received->data;
-      auto it = by_batch.find(r.batch_id());
-      std::string problem_text =
-          r.job_id() != job_id_ ? "job_id = " + std::to_string(r.job_id()) +
-                                      ": not the current job " + std::to_string(job_id_)
-          : it == by_batch.end()
-              ? "batch_id = " + std::to_string(r.batch_id()) + ": not a batch of this job"
-              : CheckResult(r);
-      bool forged = false;
-      if (problem_text.empty()) {
-        Sent& sent = it->second;
-        if (received->writer.guidPrefix != sent.participant || r.worker() != sent.worker) {
-          forged = true;
-          problem_text = "batch " + std::to_string(r.batch_id()) + " was sent to worker '" +
-                         sent.worker + "': a result from another participant is refused";
-        } else if (sent.answered) {
-          problem_text = "batch " + std::to_string(r.batch_id()) + " answered twice";
-        } else if (sent.call != call) {
-          sent.answered = true;
-          ++stats_.duplicates;  // a late answer to a chunk that an earlier call re-sent
-        } else if (const Chunk& c = chunks[sent.chunk];
-                   static_cast<int>(r.first_index()) != c.first ||
-                   static_cast<int>(r.count()) != c.count) {
-          problem_text = "first_index/count = " + std::to_string(r.first_index()) + "/" +
-                         std::to_string(r.count()) + ": batch was " + std::to_string(c.first) +
-                         "/" + std::to_string(c.count);
-        } else {
-          sent.answered = true;
-          Chunk& chunk = chunks[sent.chunk];
-          if (chunk.done) {
-            ++stats_.duplicates;  // a re-sent chunk answered twice: the first answer stands
-          } else {
-            for (int k = 0; k < chunk.count; ++k) out[chunk.first + k] = ResultAt(r, k);
-            chunk.done = true;
-            --remaining;
-            if (!chunk.worker.empty()) workers_[chunk.worker].inflight--;
-            chunk.worker.clear();
-          }
+          if (--call.remaining == 0) finished_.push_back(ticket);
         }
       }
-      if (!problem_text.empty()) {
-        ++stats_.rejected;
-        if (forged) ++stats_.forged;
-        throttle_.Warning("", "rejected a result from '" + r.worker() + "': " + problem_text);
-      }
-      received = results_.TryPopReceived();
+      return;
+    } else if (now - no_worker_since_ >
+               std::chrono::duration<double>(options_.wait_for_workers_s)) {
+      throw DdsError("no worker holding job " + std::to_string(job_id_) + " for " +
+                     std::to_string(options_.wait_for_workers_s) + " s (workers mode: wait)");
     }
+  }
+  // Collect replies.
+  auto received = results_.PopReceived(wait);
+  while (received) {
+    TakeResult(*received);
+    received = results_.TryPopReceived();
+  }
+}
+
+void FarmEvaluator::TakeResult(const Received<msg::EvalResult_>& received) {
+  const auto popped = Clock::now();
+  const msg::EvalResult_& r = received.data;
+  auto it = sent_.find(r.batch_id());
+  std::string problem_text =
+      r.job_id() != job_id_ ? "job_id = " + std::to_string(r.job_id()) + ": not the current job " +
+                                  std::to_string(job_id_)
+      : it == sent_.end()
+          ? "batch_id = " + std::to_string(r.batch_id()) + ": not a batch of this job"
+          : CheckResult(r);
+  bool forged = false;
+  if (problem_text.empty()) {
+    Sent& sent = it->second;
+    auto call = calls_.find(sent.call);
+    if (received.writer.guidPrefix != sent.participant || r.worker() != sent.worker) {
+      forged = true;
+      problem_text = "batch " + std::to_string(r.batch_id()) + " was sent to worker '" +
+                     sent.worker + "': a result from another participant is refused";
+    } else if (sent.answered) {
+      problem_text = "batch " + std::to_string(r.batch_id()) + " answered twice";
+    } else if (call == calls_.end()) {
+      sent.answered = true;
+      ++stats_.duplicates;  // a late answer to a chunk re-sent and answered before
+    } else if (const Chunk& c = call->second.chunks[sent.chunk];
+               static_cast<int>(r.first_index()) != c.first ||
+               static_cast<int>(r.count()) != c.count) {
+      problem_text = "first_index/count = " + std::to_string(r.first_index()) + "/" +
+                     std::to_string(r.count()) + ": batch was " + std::to_string(c.first) + "/" +
+                     std::to_string(c.count);
+    } else {
+      sent.answered = true;
+      Call& owner = call->second;
+      Chunk& chunk = owner.chunks[sent.chunk];
+      if (chunk.done) {
+        ++stats_.duplicates;  // a re-sent chunk answered twice: the first answer stands
+      } else {
+        for (int k = 0; k < chunk.count; ++k) owner.out[chunk.first + k] = ResultAt(r, k);
+        chunk.done = true;
+        if (timing_log_ && timing_log_->size() < 1000000 && chunk.batch_id == r.batch_id()) {
+          ChunkTiming t;
+          t.count = chunk.count;
+          t.round_trip = Nanoseconds(popped - chunk.sent);
+          t.serialise = chunk.serialise_ns;
+          t.worker_queue = r.queue_ns();
+          t.evaluation = r.eval_ns();
+          t.reply = r.build_ns();
+          t.wake = Nanoseconds(popped - received.at);
+          timing_log_->push_back(t);
+        }
+        if (!chunk.worker.empty()) workers_[chunk.worker].inflight--;
+        chunk.worker.clear();
+        if (--owner.remaining == 0) finished_.push_back(call->first);
+      }
+    }
+  }
+  if (!problem_text.empty()) {
+    ++stats_.rejected;
+    if (forged) ++stats_.forged;
+    throttle_.Warning("", "rejected a result from '" + r.worker() + "': " + problem_text);
   }
 }
 

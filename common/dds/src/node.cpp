@@ -53,6 +53,7 @@ void Node::Watch::on_participant_discovery(
   }
   Peer p;
   p.name = info.info.m_participantName.to_string();
+
 #if HAVE_SECURITY
   if (const std::string* sn = eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(
           info.info.identity_token_, "dds.cert.sn")) {
@@ -186,8 +187,10 @@ Node::Node(const NodeOptions& options) : options_(options) {
     builtin.metatrafficUnicastLocatorList.push_back(Loopback());
     builtin.initialPeersList.clear();
     builtin.initialPeersList.push_back(Loopback());
+    // User data: left to the transports' defaults, which are the shared-memory locator and
+    // UDP on the whitelisted 127.0.0.1 (an explicit 127.0.0.1 list here made every sample
+    // travel by UDP, SHM unused: docs/dds.md, "Where the round trip goes").
     qos.wire_protocol().default_unicast_locator_list.clear();
-    qos.wire_protocol().default_unicast_locator_list.push_back(Loopback());
     qos.wire_protocol().default_multicast_locator_list.clear();
   }
   if (secure()) {

@@ -58,25 +58,23 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   }
   Budget share = budget;
   share.amount = std::max(1LL, budget.amount / starts);
-  std::vector<RunResult> runs;
   OptimizerSettings fitted = settings;
   FitGaHorizon(fitted, share);  // the GA's mutation decays over its own start's budget
-  long long offset = 0;         // progress counts the evaluations of all starts so far
+  // The starts search side by side, each with a batch in flight, so that the farm has
+  // `starts` batches to spread over its workers at any time (docs/dds.md). Each start's
+  // result is the one it would reach alone; a deadline cuts them all at once.
+  std::vector<std::unique_ptr<Optimizer>> owned;
+  std::vector<Optimizer*> opts;
+  std::vector<std::uint64_t> seeds;
   for (int k = 0; k < starts; ++k) {
-    auto opt = MakeOptimizer(optimizer, fitted, problem, StartSeed(seed, k));
-    ProgressFn each;
-    if (progress) {
-      each = [&](const TracePoint& p) {
-        TracePoint q = p;
-        q.evaluations += offset;
-        progress(q);
-      };
-    }
-    runs.push_back(Minimize(*opt, problem, evaluator, share, StartSeed(seed, k), each));
-    offset += runs.back().evaluations;
-    // Anytime: past the deadline the starts that have run are all there is.
-    if (budget.stop_at && std::chrono::steady_clock::now() >= *budget.stop_at) break;
+    seeds.push_back(StartSeed(seed, k));
+    owned.push_back(MakeOptimizer(optimizer, fitted, problem, seeds.back()));
+    opts.push_back(owned.back().get());
   }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<RunResult> runs = MinimizeAll(opts, problem, evaluator, share, seeds, progress);
+  const double search_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   starts = static_cast<int>(runs.size());
   // Refine and certify every start; each result depends on its start only.
   std::vector<FinishedPlan> done(starts);
@@ -109,10 +107,9 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   r.plan = done[r.chosen];
   r.run = runs[r.chosen];
   r.run.evaluations = 0;
-  r.run.wall_s = 0;
+  r.run.wall_s = search_wall_s;
   for (const RunResult& run : runs) {
     r.run.evaluations += run.evaluations;
-    r.run.wall_s += run.wall_s;
     r.run.cut = r.run.cut || run.cut;
   }
   r.starts_run = starts;

@@ -217,4 +217,16 @@ using ProgressFn = std::function<void(const TracePoint&)>;
 RunResult Minimize(Optimizer& opt, const Problem& problem, BatchEvaluator& evaluator,
                    const Budget& budget, std::uint64_t seed, const ProgressFn& progress = {});
 
+// Several independent searches at once, each with its own budget share and seed
+// (seeds[k] is recorded in result k): every search keeps one batch in flight through
+// evaluator.Submit/WaitAny, so an evaluator that overlaps batches (the DDS farm) has
+// several to work on while the others are being asked and told. Each search's result is
+// exactly what Minimize would give it alone, whatever the evaluator or reply order, unless
+// Budget::stop_at cuts them (then all are cut at about the same time). `progress` sees
+// every search's cycles, with the evaluations and the best of all searches so far.
+std::vector<RunResult> MinimizeAll(const std::vector<Optimizer*>& opts, const Problem& problem,
+                                   BatchEvaluator& evaluator, const Budget& each,
+                                   const std::vector<std::uint64_t>& seeds,
+                                   const ProgressFn& progress = {});
+
 }  // namespace apiary

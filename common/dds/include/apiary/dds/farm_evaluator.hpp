@@ -8,6 +8,11 @@
 // another worker; a late duplicate reply is ignored. With no live worker the chunk is
 // evaluated in this process (Fallback::kLocal) or the call waits for one (kWait).
 //
+// Several batches can be in flight at once (Submit / WaitAny, used by MinimizeAll for the
+// plan's independent starts): each is cut into fewer chunks the more batches travel, so
+// that the workers always hold the next chunk while they evaluate one, and the round trip
+// is hidden behind the work instead of added to it.
+//
 // Whom it trusts (docs/security.md): a worker name is bound to the participant that first
 // announced it (with DDS Security, only to a participant whose certificate is
 // "worker-<name>"); a result is accepted only from the participant its batch was sent to,
@@ -17,6 +22,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <set>
@@ -36,10 +42,25 @@ struct FarmOptions {
   double wait_for_workers_s = 30;  // kWait: give up (throw) after this long without a worker
   int chunk_size = 500;            // at most this many candidates per batch sample
   int chunks_per_worker = 2;       // a batch is cut into about this many chunks per ready worker
-  int max_inflight = 2;            // chunks outstanding per worker
+  int max_inflight = 4;            // chunks outstanding per worker (queued ones hide the trip)
   double chunk_timeout_s = 10;     // re-send a chunk not answered in this time
   double worker_timeout_s = 2;     // a worker silent this long is gone
   int local_threads = 1;           // threads for local evaluation
+};
+
+// Where one chunk's round trip went (FarmEvaluator::set_timing_log), in nanoseconds. The
+// planner measures its own steps on its clock, the worker its steps on its own and reports
+// them in the result (EvalResult_ queue_ns / eval_ns / build_ns), so nothing compares two
+// hosts' clocks; `transport` is what is left: both DDS hops, both directions.
+struct ChunkTiming {
+  int count = 0;                   // candidates
+  std::uint64_t round_trip = 0;    // building the batch sample to the reply's pop
+  std::uint64_t serialise = 0;     // the planner building and writing the batch sample
+  std::uint64_t worker_queue = 0;  // the batch in the worker: listener to evaluation start
+  std::uint64_t evaluation = 0;    // the worker's evaluation
+  std::uint64_t reply = 0;         // the worker building its reply
+  std::uint64_t wake = 0;          // the reply in the planner: listener to the planner's pop
+  std::uint64_t transport() const;
 };
 
 struct FarmStats {
@@ -62,6 +83,10 @@ class FarmEvaluator final : public BatchEvaluator {
   void SetProblem(const FormationProblem& problem, std::uint32_t job_id);
   void Evaluate(const Problem& problem, const CandidateBatch& X,
                 std::vector<Objective>& out) override;
+  std::uint64_t Submit(const Problem& problem, const CandidateBatch& X) override;
+  std::uint64_t WaitAny(std::vector<Objective>& out) override;
+  // Records every answered chunk's timing into *log (nullptr: off); at most 1e6 entries.
+  void set_timing_log(std::vector<ChunkTiming>* log) { timing_log_ = log; }
 
   // Live workers that hold the current job's problem.
   int ready_workers();
@@ -85,16 +110,40 @@ class FarmEvaluator final : public BatchEvaluator {
   // the Evaluate call that sent it (the most recent kRememberedBatches), so that a late
   // answer is told apart from a forged one.
   struct Sent {
-    std::uint64_t call = 0;  // the Evaluate call that sent it
-    int chunk = 0;           // its chunk in that call
+    std::uint64_t call = 0;  // the ticket of the batch (Submit) it belongs to
+    int chunk = 0;           // its chunk in that batch
     std::string worker;
     eprosima::fastrtps::rtps::GuidPrefix_t participant;
     bool answered = false;
   };
   static constexpr std::size_t kRememberedBatches = 65536;
 
+  struct Chunk {
+    int first = 0, count = 0;
+    std::uint64_t batch_id = 0;
+    std::string worker;            // empty: not assigned
+    std::uint64_t generation = 0;  // of the worker when sent
+    std::chrono::steady_clock::time_point sent;
+    std::uint64_t serialise_ns = 0;
+    bool done = false;
+  };
+  // A batch in flight (Submit), until WaitAny or Evaluate collects it.
+  struct Call {
+    const Problem* problem = nullptr;
+    CandidateBatch X;
+    std::vector<Objective> out;
+    std::vector<Chunk> chunks;
+    int remaining = 0;
+  };
+
   void Poll();  // drain announcements, update liveness
   bool Ready(const Worker& w) const;
+  // One round of the dispatch loop over every batch in flight: re-send chunks of dead or
+  // late workers, send unassigned chunks, evaluate locally with no worker, and take the
+  // replies that arrive within `wait`.
+  void Pump(std::chrono::milliseconds wait);
+  void TakeResult(const Received<msg::EvalResult_>& received);
+  std::uint64_t Collect(std::uint64_t ticket, std::vector<Objective>& out);
 
   Node& node_;
   FarmOptions options_;
@@ -106,8 +155,12 @@ class FarmEvaluator final : public BatchEvaluator {
   std::map<std::string, Worker> workers_;
   std::uint32_t job_id_ = 0;
   std::uint64_t next_batch_id_ = 1;
-  std::uint64_t calls_ = 0;
+  std::uint64_t next_ticket_ = 1;
+  std::map<std::uint64_t, Call> calls_;  // in flight or finished, not yet collected
+  std::deque<std::uint64_t> finished_;   // tickets of finished calls, in finishing order
   std::map<std::uint64_t, Sent> sent_;
+  std::chrono::steady_clock::time_point no_worker_since_;
+  std::vector<ChunkTiming>* timing_log_ = nullptr;
   FarmStats stats_;
   log::Throttle throttle_;
   std::unique_ptr<BatchEvaluator> local_;

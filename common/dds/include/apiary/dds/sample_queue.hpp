@@ -18,11 +18,13 @@
 
 namespace apiary::dds {
 
-// A sample and the GUID of the writer that sent it (its prefix names the participant).
+// A sample, the GUID of the writer that sent it (its prefix names the participant) and
+// when the listener took it.
 template <class T>
 struct Received {
   T data;
   eprosima::fastrtps::rtps::GUID_t writer;
+  std::chrono::steady_clock::time_point at;
 };
 
 template <class T>
@@ -40,8 +42,9 @@ class SampleQueue : public eprosima::fastdds::dds::DataReaderListener {
         queue_.pop_front();  // never grow without bound; counted as dropped
         ++dropped_;
       }
-      queue_.push_back(
-          Received<T>{sample, eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle)});
+      queue_.push_back(Received<T>{std::move(sample),
+                                   eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle),
+                                   std::chrono::steady_clock::now()});
       cv_.notify_all();
     }
   }

@@ -38,16 +38,18 @@ FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, b
 // start's best refined and certified (the refinements run on up to `threads` threads, one
 // start each); the plan is the start that passed its certificate with the least T (a tie:
 // the lower start). Several short searches give the local stage several basins to descend;
-// measured in docs/results.md. Same seed, same plan, whatever `threads` and the evaluator,
-// unless the budget's deadline (Budget::stop_at) cut the search: then the starts that ran
-// are refined and certified, and the run says it was cut.
+// measured in docs/results.md. The starts search side by side (MinimizeAll), one batch
+// each in flight, which is what keeps a worker farm busy. Same seed, same plan, whatever
+// `threads` and the evaluator, unless the budget's deadline (Budget::stop_at) cut the
+// search: then every start is cut where it was, refined and certified, and the run says so.
 struct PipelineResult {
-  FinishedPlan plan;              // the chosen start's
-  RunResult run;                  // the chosen start's search, with evaluations and wall summed
-  int chosen = 0;                 // its index
+  FinishedPlan plan;  // the chosen start's
+  RunResult run;      // the chosen start's search, with all starts' evaluations, and the
+                      // wall time of the whole search
+  int chosen = 0;     // its index
   std::vector<double> start_T_s;  // every start's certified T
   std::vector<bool> start_passed;
-  int starts_run = 0;  // fewer than asked when the budget's deadline (stop_at) came first
+  int starts_run = 0;  // the starts searched (all of them: a deadline cuts each short)
 };
 PipelineResult PlanWithStarts(
     const FormationProblem& problem, const std::string& optimizer,
