@@ -167,7 +167,7 @@ class Agent::Impl {
     r.formation_error_m(error);
     r.breaches(static_cast<std::uint32_t>(monitor_ ? monitor_->breaches() : 0));
     r.detail(detail);
-    report_writer_->write(&r);
+    CheckedWrite(report_writer_, &r, "a report", throttle_);
   }
 
   void Reject(const msg::ControlPlan_& p, const std::string& why) {
@@ -288,7 +288,7 @@ class Agent::Impl {
   void FlushSamples() {
     const double now = o_.clock.Now();
     while (!delayed_.empty() && delayed_.front().first <= now) {
-      state_writer_->write(&delayed_.front().second);
+      CheckedWrite(state_writer_, &delayed_.front().second, "a state sample", throttle_);
       delayed_.pop_front();
     }
   }

@@ -6,8 +6,10 @@
      default for the demo and the tests) is configured in code on top of
      "apiary_participant": UDPv4 on 127.0.0.1 only, unicast discovery, no multicast.
      Data sharing is OFF everywhere: with it (Fast DDS 2.9 turns it on by itself for
-     bounded types such as UavState_), agents' states were intermittently never
-     delivered to the planner; the SHM transport carries host-local data instead. -->
+     bounded types such as UavState_), a state writer whose five readers (four agents and
+     the planner) matched while it was writing stalled for good, every write() returning
+     false, silently (reproduced: tests/dds/datasharing-repro, docs/dds.md). The SHM
+     transport carries host-local data instead. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <participant profile_name="apiary_participant">

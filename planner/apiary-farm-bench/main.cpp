@@ -99,10 +99,14 @@ nlohmann::json RoundTrip(FarmEvaluator& farm, const Problem& p, const CandidateB
   std::vector<Objective> out;
   for (int k = 0; k < 20; ++k) farm.Evaluate(p, part, out);  // warm-up
   farm.set_timing_log(&log);
+  const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < n; ++k) farm.Evaluate(p, part, out);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   farm.set_timing_log(nullptr);
   nlohmann::json j = Summarise(log, std::to_string(m) + " alone");
   j["candidates"] = m;
+  j["call_us_mean"] = 1e6 * wall / n;
+  std::printf("%-28s %8.0f (mean wall per call)\n", "", 1e6 * wall / n);
   return j;
 }
 
@@ -112,7 +116,7 @@ int main(int argc, char** argv) {
   CLI::App app{"apiary-farm-bench - DDS worker farm vs in-process thread pool"};
   std::string scenario = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml", json, kernel = "auto";
   int domain = 43, batches = 30, batch = 900, chunk = 500, inflight = 4, narrow = 16,
-      round_trips = 500;
+      round_trips = 500, chunks_per_worker = 2;
   app.add_option("--scenario", scenario)->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--domain", domain)->check(CLI::Range(0, 232))->capture_default_str();
   app.add_option("--batches", batches, "Timed batches per configuration")
@@ -133,6 +137,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--round-trips", round_trips, "Timed one-at-a-time batches per round-trip row")
       ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--chunks-per-worker", chunks_per_worker,
+                 "Chunks per ready worker of each batch (the farm's default: 2)")
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--kernel", kernel, "Evaluation kernel (auto, scalar, sse2, avx2, avx512)")
       ->check(CLI::IsMember(KernelChoices()))
@@ -170,12 +178,12 @@ int main(int argc, char** argv) {
 
     // Starts `workers` worker processes on this domain, runs fn on a farm over them, stops them.
     std::uint32_t job = 100;
-    auto with_farm = [&](int workers, int chunks_per_worker, const auto& fn) {
+    auto with_farm = [&](int workers, int per_worker, const auto& fn) {
       Node node({domain, Network::kLoopback, "", "farm-bench", ""});
       FarmOptions fo;
       fo.fallback = FarmOptions::Fallback::kWait;
       fo.chunk_size = chunk;
-      fo.chunks_per_worker = chunks_per_worker;
+      fo.chunks_per_worker = per_worker;
       FarmEvaluator farm(node, fo);
       std::vector<std::unique_ptr<service::ChildProcess>> procs;
       const std::string bin = service::ExecutableDir();
@@ -194,7 +202,7 @@ int main(int argc, char** argv) {
     };
     double farm2 = 0, farm2_narrow = 0;
     for (int workers : {1, 2}) {
-      with_farm(workers, 2, [&](FarmEvaluator& farm) {
+      with_farm(workers, chunks_per_worker, [&](FarmEvaluator& farm) {
         const std::string name =
             "DDS farm, " + std::to_string(workers) + " worker" + (workers == 1 ? "" : "s");
         const double r = row(name, TimeBatches(farm, problem, wide, batches), batches, batch);
@@ -218,7 +226,8 @@ int main(int argc, char** argv) {
     std::printf("%-28s %8s %8s %10s %10s %8s %8s %8s %8s\n", "candidates", "median", "p99",
                 "serialise", "transport", "queue", "eval", "reply", "wake");
     with_farm(1, 1, [&](FarmEvaluator& farm) {
-      for (int m : {1, narrow}) trips.push_back(RoundTrip(farm, problem, X, m, round_trips));
+      for (int m : {1, narrow, inflight * narrow})
+        trips.push_back(RoundTrip(farm, problem, X, m, round_trips));
     });
     // The same chunks with `inflight` batches travelling: where pipelining's time goes.
     for (int workers : {1, 2}) {

@@ -191,7 +191,7 @@ class Planner::Impl {
     m.rejected_samples(rejected_ + farm_->stats().rejected);
     m.resent_chunks(farm_->stats().chunks_resent);
     m.message(message);
-    status_writer_->write(&m);
+    CheckedWrite(status_writer_, &m, "the planner status", throttle_);
   }
 
   int IndexOf(int id) const {
@@ -389,7 +389,9 @@ class Planner::Impl {
     if (UnixNow() > o_.clock.UnixAt(t_start) - margin_s) return false;
     ++plan_id_;
     for (int i = 0; i < s.num_uavs(); ++i) {
-      plan_writers_[s.uavs[i].id]->write(&msgs[i]);
+      if (!CheckedWrite(plan_writers_[s.uavs[i].id], &msgs[i], "a plan", throttle_)) {
+        log::Error("the plan of UAV " + std::to_string(s.uavs[i].id) + " was not sent");
+      }
       TimedPlan tp{ctx.plan_id, t_start, plan.dt_p_s, plan.controls[i]};
       tracker_.AddPlan(IndexOf(s.uavs[i].id), tp);
       if (static_cast<int>(current_.size()) <= i) current_.resize(i + 1);

@@ -39,21 +39,24 @@ void FarmEvaluator::SetProblem(const FormationProblem& problem, std::uint32_t jo
   sent_.clear();
   // Batches of an abandoned job (an error cut its search) are dropped with it.
   calls_.clear();
-  finished_.clear();
+  unsent_.clear();
+  done_.clear();
   for (auto& [name, w] : workers_) w.inflight = 0;
   msg::EvalProblem_ m = ProblemToMsg(problem.scenario(), job_id, problem.kernel());
   if (!problem_writer_->write(&m)) throw DdsError("cannot write the evaluation problem");
 }
 
 bool FarmEvaluator::Ready(const Worker& w) const {
-  if (!w.alive || w.job_id != job_id_ || !w.writer) return false;
-  eprosima::fastdds::dds::PublicationMatchedStatus status;
-  w.writer->get_publication_matched_status(status);
-  return status.current_count > 0;
+  return w.alive && w.job_id == job_id_ && w.writer && w.matched;
 }
 
-void FarmEvaluator::Poll() {
+void FarmEvaluator::Poll(bool lazy) {
   const auto now = Clock::now();
+  // Announcements come every 0.5 s per worker and liveness is judged in seconds: in the
+  // dispatch loop, looking every 5 ms is enough (each look takes locks that DDS's threads
+  // contend for, and on this kind of machine a contended lock costs tens of us).
+  if (lazy && now - polled_ < 5ms) return;
+  polled_ = now;
   while (auto received = announce_.TryPopReceived()) {
     const msg::WorkerAnnounce_& a = received->data;
     const auto& from = received->writer.guidPrefix;
@@ -100,6 +103,16 @@ void FarmEvaluator::Poll() {
     w.job_id = a.job_id();
     w.alive = a.state() == 0;
   }
+  // Whether each batch topic is matched, asked of DDS at most every 20 ms: the call takes
+  // the writer's lock, which DDS's own threads hold while they send and acknowledge.
+  if (now - matches_checked_ > 20ms || !lazy) {
+    matches_checked_ = now;
+    for (auto& [name, w] : workers_) {
+      eprosima::fastdds::dds::PublicationMatchedStatus status;
+      if (w.writer) w.writer->get_publication_matched_status(status);
+      w.matched = w.writer && status.current_count > 0;
+    }
+  }
   for (auto& [name, w] : workers_) {
     if (w.alive && now - w.last_seen > std::chrono::duration<double>(options_.worker_timeout_s)) {
       w.alive = false;
@@ -142,18 +155,73 @@ std::uint64_t Nanoseconds(Clock::duration d) {
 
 std::uint64_t FarmEvaluator::Submit(const Problem& problem, const CandidateBatch& X) {
   const std::uint64_t ticket = next_ticket_++;
-  Call& call = calls_[ticket];
+  unsent_.push_back(Unsent{ticket, &problem, X});
+  return ticket;
+}
+
+std::uint64_t FarmEvaluator::WaitAny(std::vector<Objective>& out) {
+  if (done_.empty()) {
+    // Everything submitted since the last wait travels together: one round trip for all the
+    // starts' batches, cut into chunks over the ready workers.
+    while (!unsent_.empty()) {
+      const Problem* problem = unsent_.front().problem;
+      long long cols = 0;
+      std::size_t n = 0;
+      while (n < unsent_.size() && unsent_[n].problem == problem) cols += unsent_[n++].X.cols();
+      CandidateBatch X(unsent_.front().X.rows(), cols);
+      std::vector<Part> parts;
+      int at = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const int m = static_cast<int>(unsent_[k].X.cols());
+        X.middleCols(at, m) = unsent_[k].X;
+        parts.push_back(Part{unsent_[k].ticket, at, m});
+        at += m;
+      }
+      unsent_.erase(unsent_.begin(), unsent_.begin() + static_cast<long>(n));
+      Launch(*problem, std::move(X), std::move(parts));
+    }
+    if (calls_.empty() && done_.empty()) {
+      throw std::logic_error("FarmEvaluator::WaitAny: nothing submitted");
+    }
+    while (done_.empty()) Pump(2ms);
+  }
+  const std::uint64_t ticket = done_.front().first;
+  out = std::move(done_.front().second);
+  done_.pop_front();
+  return ticket;
+}
+
+void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
+                             std::vector<Objective>& out) {
+  const std::uint64_t ticket = next_ticket_++;
+  Launch(problem, X, {Part{ticket, 0, static_cast<int>(X.cols())}});
+  for (;;) {
+    auto it =
+        std::find_if(done_.begin(), done_.end(), [&](const auto& d) { return d.first == ticket; });
+    if (it != done_.end()) {
+      out = std::move(it->second);
+      done_.erase(it);
+      return;
+    }
+    Pump(2ms);
+  }
+}
+
+void FarmEvaluator::Launch(const Problem& problem, CandidateBatch X, std::vector<Part> parts) {
+  const std::uint64_t id = next_call_++;
+  Call& call = calls_[id];
   call.problem = &problem;
-  call.X = X;
-  const int m = static_cast<int>(X.cols());
+  call.X = std::move(X);
+  call.parts = std::move(parts);
+  const int m = static_cast<int>(call.X.cols());
   call.out.assign(m, Objective{});
   // Few large chunks keep the messaging cost low; a couple per worker keeps them all busy
-  // to the end of a batch. With several batches in flight each gets fewer chunks: the
-  // other batches keep the workers busy meanwhile.
-  const int ready = std::max(1, ready_workers());
-  const int travelling = static_cast<int>(calls_.size() - finished_.size());
-  const int pieces =
-      std::max(1, (ready * options_.chunks_per_worker + travelling - 1) / travelling);
+  // to the end of a batch.
+  Poll(true);
+  int ready = 0;
+  for (auto& [name, w] : workers_) ready += Ready(w) ? 1 : 0;
+  ready = std::max(1, ready);
+  const int pieces = ready * options_.chunks_per_worker;
   const int size = std::max(1, std::min(options_.chunk_size, (m + pieces - 1) / pieces));
   for (int first = 0; first < m; first += size) {
     Chunk c;
@@ -162,40 +230,27 @@ std::uint64_t FarmEvaluator::Submit(const Problem& problem, const CandidateBatch
     call.chunks.push_back(c);
   }
   call.remaining = static_cast<int>(call.chunks.size());
+  if (calls_.size() == 1) no_worker_since_ = Clock::now();
   if (call.remaining == 0) {
-    finished_.push_back(ticket);
+    Finish(id);
   } else {
-    if (travelling == 1) no_worker_since_ = Clock::now();
     Pump(std::chrono::milliseconds(0));  // send it now
   }
-  return ticket;
 }
 
-std::uint64_t FarmEvaluator::WaitAny(std::vector<Objective>& out) {
-  if (calls_.empty()) throw std::logic_error("FarmEvaluator::WaitAny: nothing submitted");
-  while (finished_.empty()) Pump(2ms);
-  const std::uint64_t ticket = finished_.front();
-  finished_.pop_front();
-  return Collect(ticket, out);
-}
-
-void FarmEvaluator::Evaluate(const Problem& problem, const CandidateBatch& X,
-                             std::vector<Objective>& out) {
-  const std::uint64_t ticket = Submit(problem, X);
-  while (calls_.at(ticket).remaining > 0) Pump(2ms);
-  finished_.erase(std::find(finished_.begin(), finished_.end(), ticket));
-  Collect(ticket, out);
-}
-
-std::uint64_t FarmEvaluator::Collect(std::uint64_t ticket, std::vector<Objective>& out) {
-  auto it = calls_.find(ticket);
-  out = std::move(it->second.out);
+void FarmEvaluator::Finish(std::uint64_t id) {
+  auto it = calls_.find(id);
+  Call& call = it->second;
+  for (const Part& part : call.parts) {
+    done_.emplace_back(part.ticket,
+                       std::vector<Objective>(call.out.begin() + part.first,
+                                              call.out.begin() + part.first + part.count));
+  }
   calls_.erase(it);
-  return ticket;
 }
 
 void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
-  Poll();
+  Poll(true);
   const auto now = Clock::now();
   // Reassign chunks whose worker died or that timed out.
   for (auto& [ticket, call] : calls_) {
@@ -269,7 +324,8 @@ void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
   // No worker at all: evaluate here, or wait.
   if (!any_ready) {
     if (options_.fallback == FarmOptions::Fallback::kLocal) {
-      for (auto& [ticket, call] : calls_) {
+      std::vector<std::uint64_t> finished;
+      for (auto& [id, call] : calls_) {
         for (auto& c : call.chunks) {
           if (c.done || !c.worker.empty()) continue;
           std::vector<Objective> part;
@@ -277,9 +333,10 @@ void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
           std::copy(part.begin(), part.end(), call.out.begin() + c.first);
           c.done = true;
           ++stats_.chunks_local;
-          if (--call.remaining == 0) finished_.push_back(ticket);
+          if (--call.remaining == 0) finished.push_back(id);
         }
       }
+      for (std::uint64_t id : finished) Finish(id);
       return;
     } else if (now - no_worker_since_ >
                std::chrono::duration<double>(options_.wait_for_workers_s)) {
@@ -346,7 +403,7 @@ void FarmEvaluator::TakeResult(const Received<msg::EvalResult_>& received) {
         }
         if (!chunk.worker.empty()) workers_[chunk.worker].inflight--;
         chunk.worker.clear();
-        if (--owner.remaining == 0) finished_.push_back(call->first);
+        if (--owner.remaining == 0) Finish(call->first);
       }
     }
   }

@@ -8,10 +8,11 @@
 // another worker; a late duplicate reply is ignored. With no live worker the chunk is
 // evaluated in this process (Fallback::kLocal) or the call waits for one (kWait).
 //
-// Several batches can be in flight at once (Submit / WaitAny, used by MinimizeAll for the
-// plan's independent starts): each is cut into fewer chunks the more batches travel, so
-// that the workers always hold the next chunk while they evaluate one, and the round trip
-// is hidden behind the work instead of added to it.
+// Submit / WaitAny (MinimizeAll, for the plan's independent starts): every batch submitted
+// since the last wait travels together, one round trip for all of them, cut into chunks
+// over the ready workers; the costs are split back by batch. On one host a round trip costs
+// more than 16 candidates' work, so carrying the starts' batches together is what lets the
+// farm pay (docs/dds.md, "Where the round trip goes").
 //
 // Whom it trusts (docs/security.md): a worker name is bound to the participant that first
 // announced it (with DDS Security, only to a participant whose certificate is
@@ -100,6 +101,7 @@ class FarmEvaluator final : public BatchEvaluator {
     std::chrono::steady_clock::time_point last_seen;
     std::uint32_t job_id = 0;
     bool alive = false;
+    bool matched = false;  // its batch topic has a reader (checked every 20 ms)
     int inflight = 0;
     bool bound = false;                                  // participant and pid known
     eprosima::fastrtps::rtps::GuidPrefix_t participant;  // the one that announced it
@@ -110,8 +112,8 @@ class FarmEvaluator final : public BatchEvaluator {
   // the Evaluate call that sent it (the most recent kRememberedBatches), so that a late
   // answer is told apart from a forged one.
   struct Sent {
-    std::uint64_t call = 0;  // the ticket of the batch (Submit) it belongs to
-    int chunk = 0;           // its chunk in that batch
+    std::uint64_t call = 0;  // the call it belongs to
+    int chunk = 0;           // its chunk in that call
     std::string worker;
     eprosima::fastrtps::rtps::GuidPrefix_t participant;
     bool answered = false;
@@ -127,23 +129,36 @@ class FarmEvaluator final : public BatchEvaluator {
     std::uint64_t serialise_ns = 0;
     bool done = false;
   };
-  // A batch in flight (Submit), until WaitAny or Evaluate collects it.
+  // A submitted batch of the caller's, within a call.
+  struct Part {
+    std::uint64_t ticket = 0;
+    int first = 0, count = 0;
+  };
+  struct Unsent {
+    std::uint64_t ticket = 0;
+    const Problem* problem = nullptr;
+    CandidateBatch X;
+  };
+  // Candidates on their way to the workers: one or several of the caller's batches.
   struct Call {
     const Problem* problem = nullptr;
     CandidateBatch X;
+    std::vector<Part> parts;
     std::vector<Objective> out;
     std::vector<Chunk> chunks;
     int remaining = 0;
   };
 
-  void Poll();  // drain announcements, update liveness
+  // Drains announcements and updates liveness; `lazy`: only if 5 ms have passed since.
+  void Poll(bool lazy = false);
   bool Ready(const Worker& w) const;
   // One round of the dispatch loop over every batch in flight: re-send chunks of dead or
   // late workers, send unassigned chunks, evaluate locally with no worker, and take the
   // replies that arrive within `wait`.
   void Pump(std::chrono::milliseconds wait);
   void TakeResult(const Received<msg::EvalResult_>& received);
-  std::uint64_t Collect(std::uint64_t ticket, std::vector<Objective>& out);
+  void Launch(const Problem& problem, CandidateBatch X, std::vector<Part> parts);
+  void Finish(std::uint64_t call);  // its parts' costs to done_, the call removed
 
   Node& node_;
   FarmOptions options_;
@@ -156,10 +171,12 @@ class FarmEvaluator final : public BatchEvaluator {
   std::uint32_t job_id_ = 0;
   std::uint64_t next_batch_id_ = 1;
   std::uint64_t next_ticket_ = 1;
-  std::map<std::uint64_t, Call> calls_;  // in flight or finished, not yet collected
-  std::deque<std::uint64_t> finished_;   // tickets of finished calls, in finishing order
+  std::uint64_t next_call_ = 1;
+  std::map<std::uint64_t, Call> calls_;  // in flight, by call id
+  std::vector<Unsent> unsent_;           // submitted, sent at the next WaitAny
+  std::deque<std::pair<std::uint64_t, std::vector<Objective>>> done_;  // by ticket
   std::map<std::uint64_t, Sent> sent_;
-  std::chrono::steady_clock::time_point no_worker_since_;
+  std::chrono::steady_clock::time_point no_worker_since_, matches_checked_, polled_;
   std::vector<ChunkTiming>* timing_log_ = nullptr;
   FarmStats stats_;
   log::Throttle throttle_;

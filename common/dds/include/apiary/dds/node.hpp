@@ -29,6 +29,8 @@
 #include <string>
 #include <vector>
 
+#include "apiary/log.hpp"
+
 namespace apiary::dds {
 
 class DdsError : public std::runtime_error {
@@ -136,5 +138,15 @@ class Node {
   std::vector<eprosima::fastdds::dds::DataReader*> readers_;
   std::mutex mutex_;
 };
+
+// DataWriter::write with its result checked: a write that returns false reaches no reader
+// (Fast DDS says nothing; with data sharing on, a state writer stalled like this for good:
+// docs/dds.md). Logged through `throttle` with `what` named; returns the result.
+inline bool CheckedWrite(eprosima::fastdds::dds::DataWriter* writer, void* sample,
+                         const std::string& what, log::Throttle& throttle) {
+  if (writer->write(sample)) return true;
+  throttle.Warning("write " + what, "could not write " + what + " (DataWriter::write failed)");
+  return false;
+}
 
 }  // namespace apiary::dds
