@@ -49,6 +49,12 @@ foreach(case IN LISTS APIARY_SWARM_CASES)
   math(EXPR APIARY_SWARM_DOMAIN "${APIARY_SWARM_DOMAIN} + 1")
 endforeach()
 
+# The farm on several "hosts": network namespaces the test creates and removes itself (root
+# only; exit 77 = skipped, with the reason printed). Needs iproute2 and fastdds-tools.
+add_test(NAME swarm_netns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds/netns_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 73)
+set_tests_properties(swarm_netns PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
 add_test(NAME reproduce_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_quick.sh $<TARGET_FILE:apiary>)
 set_tests_properties(reproduce_quick PROPERTIES TIMEOUT 300)
 

@@ -29,7 +29,7 @@ double TimeBatches(BatchEvaluator& ev, const Problem& p, const CandidateBatch& X
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// `batches` batches of X with `inflight` of them travelling at once (Submit / WaitAny), as
+// `batches` batches of X with `inflight` of them submitted at a time (Submit / WaitAny), as
 // the plan's side-by-side starts drive the evaluator.
 double TimeInflight(BatchEvaluator& ev, const Problem& p, const CandidateBatch& X, int batches,
                     int inflight) {
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   app.add_option("--inflight", inflight,
-                 "Narrow batches travelling at once (the plan's side-by-side starts)")
+                 "Narrow batches submitted together (the plan's side-by-side starts)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--narrow", narrow, "Candidates per narrow batch (16: CMA-ES's lambda on the V5)")
@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
   try {
     const Scenario sc = LoadScenarioFile(scenario);
     const FormationProblem problem(sc, ParseKernel(kernel));
-    std::printf("%s (D = %d), %s kernel: %d batches of %d; %d x %d in flight\n", sc.name.c_str(),
+    std::printf("%s (D = %d), %s kernel: %d batches of %d; %d x %d together\n", sc.name.c_str(),
                 problem.dimension(), KernelName(problem.kernel()).c_str(), batches, batch, inflight,
                 narrow);
     const CandidateBatch X = app::NearTrim(problem, std::max(batch, narrow), 11);
@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
       return evals / wall;
     };
     const std::string narrow_name =
-        std::to_string(inflight) + " x " + std::to_string(narrow) + " in flight";
+        std::to_string(inflight) + " x " + std::to_string(narrow) + " together";
     SerialEvaluator serial;
     ThreadPoolEvaluator pool(2);
     row("in-process, 1 thread", TimeBatches(serial, problem, wide, batches), batches, batch);
@@ -229,16 +229,14 @@ int main(int argc, char** argv) {
       for (int m : {1, narrow, inflight * narrow})
         trips.push_back(RoundTrip(farm, problem, X, m, round_trips));
     });
-    // The same chunks with `inflight` batches travelling: where pipelining's time goes.
+    // The plan's rounds: `inflight` batches submitted together, one chunk per worker.
     for (int workers : {1, 2}) {
       with_farm(workers, 1, [&](FarmEvaluator& farm) {
         std::vector<ChunkTiming> log;
         farm.set_timing_log(&log);
         TimeInflight(farm, problem, small, round_trips, inflight);
         farm.set_timing_log(nullptr);
-        trips.push_back(Summarise(log, std::to_string(narrow) + ", " +
-                                           narrow_name.substr(0, narrow_name.find(' ')) +
-                                           " in flight, " + std::to_string(workers) + "w"));
+        trips.push_back(Summarise(log, narrow_name + ", " + std::to_string(workers) + "w"));
       });
     }
     if (!json.empty()) {

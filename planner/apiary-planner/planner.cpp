@@ -490,6 +490,7 @@ class Planner::Impl {
     } catch (const std::exception& e) {
       return Fail(e.what());
     }
+    const double planning_s = std::chrono::duration<double>(Clock::now() - t0).count();
     RunResult r = pr.run;
     const app::FinishedPlan& fin = pr.plan;
     const Certificate& cert = fin.certificate;
@@ -506,9 +507,11 @@ class Planner::Impl {
     std::printf("%s", app::DescribeFinishedPlan(s, fin).c_str());
     if (r.cut) {
       std::printf(
-          "planner: the search was cut by the deadline after %lld evaluations (%d of %d starts)\n",
-          r.evaluations, pr.starts_run, o_.run.starts);
+          "planner: the search was cut by the deadline after %lld evaluations (%d starts)\n",
+          r.evaluations, pr.starts_run);
     }
+    std::printf("planner: planned in %.2f s: search %.2f s, refinement and certificates %.2f s\n",
+                planning_s, r.wall_s, planning_s - r.wall_s);
     r.best = cert.objective;  // what the status and the summary report: the certified plan
     r.best_x = x;
     last_certificate_ = cert;

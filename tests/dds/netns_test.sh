@@ -148,7 +148,7 @@ start_swarm() {
   sniff_start
   for h in "$@"; do rx0[$h]=$(rx "$h"); start_worker "$h" "$h"; done
   start_agents
-  plan_bg $# "${evals:-20000}" "${start_wall:-22}"
+  plan_bg $# "${evals:-80000}" "${start_wall:-22}"
   for h in "$@"; do
     wait_for 25 "$tmp/$run-$h.log" "holds job" || fail "worker $h never got the job"
     echo "$run: worker $h holds the job $(since "$t_planner") s after the planner started"
@@ -216,14 +216,14 @@ grep -q -- "-> 2[23][0-9]\." "$tmp/ds2.sniff" && fail "multicast on the switch w
 echo "ds2: the switch saw no multicast packet"
 
 echo "== 3. the Discovery Server killed mid-run"
-# 60,000 evaluations: the search goes on for several seconds after the kill (0.5 s into it),
+# 160,000 evaluations: the search goes on for several seconds after the kill (0.5 s into it),
 # past the 6 s participant lease of config/dds/apiary_qos.xml.
 kill_ds() {
   sleep 0.5
   { kill -KILL "$ds_pid"; wait "$ds_pid"; } 2>/dev/null || true
   t_kill=$(now); rxk[w1]=$(rx w1); rxk[w2]=$(rx w2)
 }
-evals=60000 start_wall=40 on_search=kill_ds start_swarm dskill w1 w2
+evals=160000 start_wall=40 on_search=kill_ds start_swarm dskill w1 w2
 echo "dskill: SIGKILLed fast-discovery-server (pid $ds_pid) during the search"
 start_worker w3 w3                        # a new host's worker, started after the kill
 wait_plan
