@@ -55,7 +55,7 @@ stop_all() {
 plan() {  # plan OUT WORKERS [extra planner args]
   local out=$1 workers=$2; shift 2
   # shellcheck disable=SC2046
-  timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals "${evals:-20000}" --starts 1 --seed 3 \
+  timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals "${evals:-20000}" --starts "${starts:-1}" --seed 3 \
     --threads 1 --progress never --min-workers "$workers" --worker-wait-s 15 --output "$out" $(clock) $(start_at) "$@" \
     > "$tmp/planner.out" 2> "$tmp/planner.log" || fail "planner exited with $?"
   cat "$tmp/planner.out" >> "$tmp/planner.log"
@@ -107,6 +107,12 @@ case $case in
     [ "$(core "$tmp/local.json")" = "$(core "$tmp/one.json")" ] || fail "0 vs 1 worker plans differ"
     [ "$(core "$tmp/one.json")" = "$(core "$tmp/three.json")" ] || fail "1 vs 3 worker plans differ"
     echo "plans with 0, 1 and 3 workers are byte-identical"
+    # Four starts side by side, their batches travelling together (docs/dds.md).
+    start_agents 1 2 3 4 5; starts=4 evals=80000 plan "$tmp/local4.json" 0; stop_all
+    start_workers 3; start_agents 1 2 3 4 5; starts=4 evals=80000 plan "$tmp/three4.json" 3; stop_all
+    grep -q "workers used: worker1,worker2,worker3" "$tmp/planner.log" || fail "not all 3 workers used (4 starts)"
+    [ "$(core "$tmp/local4.json")" = "$(core "$tmp/three4.json")" ] || fail "4 starts: 0 vs 3 worker plans differ"
+    echo "plans of 4 side-by-side starts with 0 and 3 workers are byte-identical"
     ;;
   kill)
     # A long enough run (60,000 evaluations) that the kill lands mid-run.
