@@ -178,12 +178,13 @@ int main(int argc, char** argv) {
 
     // Starts `workers` worker processes on this domain, runs fn on a farm over them, stops them.
     std::uint32_t job = 100;
-    auto with_farm = [&](int workers, int per_worker, const auto& fn) {
+    auto with_farm = [&](int workers, int per_worker, bool helps, const auto& fn) {
       Node node({domain, Network::kLoopback, "", "farm-bench", ""});
       FarmOptions fo;
       fo.fallback = FarmOptions::Fallback::kWait;
       fo.chunk_size = chunk;
       fo.chunks_per_worker = per_worker;
+      fo.planner_helps = helps;
       FarmEvaluator farm(node, fo);
       std::vector<std::unique_ptr<service::ChildProcess>> procs;
       const std::string bin = service::ExecutableDir();
@@ -200,9 +201,9 @@ int main(int argc, char** argv) {
       fn(farm);
       for (auto& p : procs) p->Stop();
     };
-    double farm2 = 0, farm2_narrow = 0;
+    double farm2 = 0, farm2_narrow = 0, helped2 = 0, helped2_narrow = 0;
     for (int workers : {1, 2}) {
-      with_farm(workers, chunks_per_worker, [&](FarmEvaluator& farm) {
+      with_farm(workers, chunks_per_worker, false, [&](FarmEvaluator& farm) {
         const std::string name =
             "DDS farm, " + std::to_string(workers) + " worker" + (workers == 1 ? "" : "s");
         const double r = row(name, TimeBatches(farm, problem, wide, batches), batches, batch);
@@ -215,9 +216,25 @@ int main(int argc, char** argv) {
         }
       });
     }
+    // The same with the planner taking chunks while it waits (FarmOptions::planner_helps,
+    // apiary-planner --planner-helps).
+    with_farm(2, chunks_per_worker, true, [&](FarmEvaluator& farm) {
+      helped2 = row("DDS farm, 2 workers + the planner", TimeBatches(farm, problem, wide, batches),
+                    batches, batch);
+      helped2_narrow =
+          row("DDS farm, 2 workers + the planner, " + narrow_name,
+              TimeInflight(farm, problem, small, narrow_batches, inflight), narrow_batches, narrow);
+      const auto& st = farm.stats();
+      std::printf("  (the planner evaluated %llu of %llu chunks)\n",
+                  static_cast<unsigned long long>(st.chunks_helped),
+                  static_cast<unsigned long long>(st.chunks_helped + st.chunks_sent));
+    });
     std::printf(
         "\n2 DDS workers / 2 in-process threads: %.1f%% (%d-candidate batches), %.1f%% (%s)\n",
         100 * farm2 / pool2, batch, 100 * farm2_narrow / pool2_narrow, narrow_name.c_str());
+    std::printf("2 DDS workers + the planner / 2 in-process threads: %.1f%% (%d), %.1f%% (%s)\n",
+                100 * helped2 / pool2, batch, 100 * helped2_narrow / pool2_narrow,
+                narrow_name.c_str());
 
     // The round trip of one batch at a time, as one chunk to one worker: its fixed cost.
     nlohmann::json trips = nlohmann::json::array();
@@ -225,13 +242,13 @@ int main(int argc, char** argv) {
                 round_trips);
     std::printf("%-28s %8s %8s %10s %10s %8s %8s %8s %8s\n", "candidates", "median", "p99",
                 "serialise", "transport", "queue", "eval", "reply", "wake");
-    with_farm(1, 1, [&](FarmEvaluator& farm) {
+    with_farm(1, 1, false, [&](FarmEvaluator& farm) {
       for (int m : {1, narrow, inflight * narrow})
         trips.push_back(RoundTrip(farm, problem, X, m, round_trips));
     });
     // The plan's rounds: `inflight` batches submitted together, one chunk per worker.
     for (int workers : {1, 2}) {
-      with_farm(workers, 1, [&](FarmEvaluator& farm) {
+      with_farm(workers, 1, false, [&](FarmEvaluator& farm) {
         std::vector<ChunkTiming> log;
         farm.set_timing_log(&log);
         TimeInflight(farm, problem, small, round_trips, inflight);
@@ -246,6 +263,8 @@ int main(int argc, char** argv) {
                                 {"rows", rows},
                                 {"farm2_over_pool2", farm2 / pool2},
                                 {"farm2_over_pool2_inflight", farm2_narrow / pool2_narrow},
+                                {"farm2_helped_over_pool2", helped2 / pool2},
+                                {"farm2_helped_over_pool2_inflight", helped2_narrow / pool2_narrow},
                                 {"round_trips", trips}});
     }
   } catch (const std::bad_alloc&) {

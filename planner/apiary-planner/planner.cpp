@@ -538,10 +538,11 @@ class Planner::Impl {
         cert.passed() ? "passed" : "FAILED", cert.max_terminal_error_m);
     std::printf(
         "planner: %lld evaluations in %.2f s (%.0f/s); chunks %llu to workers, %llu local, %llu "
-        "re-sent, %llu duplicate; rejected samples %llu (forged results %llu); worker restarts "
-        "%llu; workers used: %s\n",
+        "by the planner, %llu re-sent, %llu duplicate; rejected samples %llu (forged results "
+        "%llu); worker restarts %llu; workers used: %s\n",
         r.evaluations, r.wall_s, eps, static_cast<unsigned long long>(fs.chunks_sent),
         static_cast<unsigned long long>(fs.chunks_local),
+        static_cast<unsigned long long>(fs.chunks_helped),
         static_cast<unsigned long long>(fs.chunks_resent),
         static_cast<unsigned long long>(fs.duplicates),
         static_cast<unsigned long long>(rejected_ + fs.rejected),
@@ -834,6 +835,10 @@ void RegisterPlannerOptions(CLI::App& app, PlannerOptions& o) {
   app.add_option("--output,-o", o.output, "Write the plan file (docs/plan-format.md)");
   app.add_option("--chunk-size", o.farm.chunk_size, "At most this many candidates per batch sample")
       ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--planner-helps", o.farm.planner_helps,
+                 "Evaluate chunks here while waiting for the workers' replies (self-balancing; "
+                 "for a planner with cores the workers do not use, docs/dds.md)")
       ->capture_default_str();
   app.add_option("--chunk-timeout-s", o.farm.chunk_timeout_s,
                  "Re-send a chunk not answered in this time")

@@ -112,7 +112,11 @@ case $case in
     start_workers 3; start_agents 1 2 3 4 5; starts=4 evals=80000 plan "$tmp/three4.json" 3; stop_all
     grep -q "workers used: worker1,worker2,worker3" "$tmp/planner.log" || fail "not all 3 workers used (4 starts)"
     [ "$(core "$tmp/local4.json")" = "$(core "$tmp/three4.json")" ] || fail "4 starts: 0 vs 3 worker plans differ"
-    echo "plans of 4 side-by-side starts with 0 and 3 workers are byte-identical"
+    # ... and with the planner taking chunks itself while it waits.
+    start_workers 3; start_agents 1 2 3 4 5; starts=4 evals=80000 plan "$tmp/helped.json" 3 --planner-helps true; stop_all
+    grep -q "[1-9][0-9]* by the planner" "$tmp/planner.log" || fail "the planner took no chunk (--planner-helps)"
+    [ "$(core "$tmp/three4.json")" = "$(core "$tmp/helped.json")" ] || fail "4 starts: plans differ with --planner-helps"
+    echo "plans of 4 side-by-side starts with 0 and 3 workers, and 3 workers helped by the planner, are byte-identical"
     ;;
   kill)
     # A long enough run (60,000 evaluations) that the kill lands mid-run.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <thread>
 
 #include "apiary/dds/topics.hpp"
@@ -221,7 +222,7 @@ void FarmEvaluator::Launch(const Problem& problem, CandidateBatch X, std::vector
   int ready = 0;
   for (auto& [name, w] : workers_) ready += Ready(w) ? 1 : 0;
   ready = std::max(1, ready);
-  const int pieces = ready * options_.chunks_per_worker;
+  const int pieces = (ready + (options_.planner_helps ? 1 : 0)) * options_.chunks_per_worker;
   const int size = std::max(1, std::min(options_.chunk_size, (m + pieces - 1) / pieces));
   for (int first = 0; first < m; first += size) {
     Chunk c;
@@ -285,7 +286,8 @@ void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
       std::string best_name;
       for (auto& [name, w] : workers_) {
         if (!Ready(w)) continue;
-        if (w.inflight < options_.max_inflight && (!best || w.inflight < best->inflight)) {
+        const int cap = options_.planner_helps ? options_.chunks_per_worker : options_.max_inflight;
+        if (w.inflight < cap && (!best || w.inflight < best->inflight)) {
           best = &w;
           best_name = name;
         }
@@ -344,8 +346,29 @@ void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
                      std::to_string(options_.wait_for_workers_s) + " s (workers mode: wait)");
     }
   }
+  // The planner takes one chunk that no worker has room for (the newest first, so that the
+  // workers keep the older ones), and then only looks at the replies without waiting.
+  bool helped = false;
+  if (options_.planner_helps && any_ready) {
+    std::optional<std::uint64_t> finished;
+    for (auto it = calls_.rbegin(); it != calls_.rend() && !helped; ++it) {
+      Call& call = it->second;
+      for (auto c = call.chunks.rbegin(); c != call.chunks.rend(); ++c) {
+        if (c->done || !c->worker.empty()) continue;
+        std::vector<Objective> part;
+        local_->Evaluate(*call.problem, call.X.middleCols(c->first, c->count), part);
+        std::copy(part.begin(), part.end(), call.out.begin() + c->first);
+        c->done = true;
+        ++stats_.chunks_helped;
+        helped = true;
+        if (--call.remaining == 0) finished = it->first;
+        break;
+      }
+    }
+    if (finished) Finish(*finished);
+  }
   // Collect replies.
-  auto received = results_.PopReceived(wait);
+  auto received = results_.PopReceived(helped ? std::chrono::milliseconds(0) : wait);
   while (received) {
     TakeResult(*received);
     received = results_.TryPopReceived();

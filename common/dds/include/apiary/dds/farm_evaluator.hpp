@@ -47,6 +47,13 @@ struct FarmOptions {
   double chunk_timeout_s = 10;     // re-send a chunk not answered in this time
   double worker_timeout_s = 2;     // a worker silent this long is gone
   int local_threads = 1;           // threads for local evaluation
+  // The planner evaluates chunks itself while it waits for replies: each worker is then
+  // given at most chunks_per_worker at a time, and whatever is left the planner takes, one
+  // chunk at a time between looks at the replies. Self-balancing: where a round trip is dear
+  // (one host) the planner does much of the work, where workers are many they do it all.
+  // Off by default: on this 2-core host it measured no better (its cores are the workers'),
+  // docs/dds.md; for a planner with cores of its own.
+  bool planner_helps = false;
 };
 
 // Where one chunk's round trip went (FarmEvaluator::set_timing_log), in nanoseconds. The
@@ -66,7 +73,8 @@ struct ChunkTiming {
 
 struct FarmStats {
   std::uint64_t chunks_sent = 0;
-  std::uint64_t chunks_local = 0;
+  std::uint64_t chunks_local = 0;   // with no worker ready (Fallback::kLocal)
+  std::uint64_t chunks_helped = 0;  // taken by the planner while it waited (planner_helps)
   std::uint64_t chunks_resent = 0;
   std::uint64_t duplicates = 0;
   std::uint64_t rejected = 0;  // invalid results and announcements
