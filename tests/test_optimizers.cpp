@@ -42,6 +42,15 @@ RunResult RunOne(const std::string& name, const Problem& p, std::uint64_t seed, 
   return Minimize(*opt, p, ev, budget, seed);
 }
 
+// Two UAVs over three short segments: a formation problem quick enough to run many times.
+Scenario SmallFormation() {
+  Scenario s = testing::TwoUavScenario();
+  s.cptd.segments = 3;
+  s.cptd.substeps = 10;
+  s.cptd.dt_max_s = 100;
+  return s;
+}
+
 class EachOptimizer : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EachOptimizer, ReachesNearTheOptimumOfA3dSphere) {
@@ -75,11 +84,7 @@ TEST_P(EachOptimizer, IsBitIdenticalForTheSameSeed) {
 }
 
 TEST_P(EachOptimizer, SerialAndThreadPoolEvaluatorsGiveIdenticalRuns) {
-  Scenario s = testing::TwoUavScenario();
-  s.cptd.segments = 3;
-  s.cptd.substeps = 10;
-  s.cptd.dt_max_s = 100;
-  const FormationProblem p(s);
+  const FormationProblem p(SmallFormation());
   SerialEvaluator serial;
   ThreadPoolEvaluator pool(3);
   const RunResult a = RunOne(GetParam(), p, 7, Budget::Cycles(15), serial);
@@ -116,11 +121,7 @@ class ReversingEvaluator final : public BatchEvaluator {
 };
 
 TEST_P(EachOptimizer, SideBySideSearchesAreEachTheSearchAlone) {
-  Scenario s = testing::TwoUavScenario();
-  s.cptd.segments = 3;
-  s.cptd.substeps = 10;
-  s.cptd.dt_max_s = 100;
-  const FormationProblem p(s);
+  const FormationProblem p(SmallFormation());
   const Budget budget = Budget::Evaluations(1234);  // not a whole number of batches
   const std::vector<std::uint64_t> seeds = {7, 8, 9};
   SerialEvaluator serial;
