@@ -33,9 +33,28 @@ add_library(apiary_warnings INTERFACE)
 target_compile_options(apiary_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
 
+include(GNUInstallDirs)
 add_subdirectory(common)
 add_subdirectory(planner)
 add_subdirectory(agent)
+
+# `cmake --install`: the numerical core and its YAML loader as a CMake package, so that
+# another program can `find_package(Apiary)` and link Apiary::core / Apiary::yaml
+# (docs/library.md); the scenarios and presets go to share/apiary/config.
+include(CMakePackageConfigHelpers)
+install(TARGETS apiary_core apiary_yaml EXPORT ApiaryTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY common/core/include/apiary common/yaml/include/apiary
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY config/scenarios config/optimizers DESTINATION ${CMAKE_INSTALL_DATADIR}/apiary/config)
+install(EXPORT ApiaryTargets NAMESPACE Apiary:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Apiary)
+configure_package_config_file(cmake/ApiaryConfig.cmake.in ${CMAKE_BINARY_DIR}/ApiaryConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Apiary
+                              PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ApiaryConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/ApiaryConfig.cmake ${CMAKE_BINARY_DIR}/ApiaryConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Apiary)
 
 if(APIARY_BUILD_TESTS)
   enable_testing()

@@ -55,6 +55,11 @@ add_test(NAME swarm_netns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds/netns_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 73)
 set_tests_properties(swarm_netns PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
+# The core as a library: installed, then linked by a program outside the tree.
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+
 add_test(NAME reproduce_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_quick.sh $<TARGET_FILE:apiary>)
 set_tests_properties(reproduce_quick PROPERTIES TIMEOUT 300)
 

@@ -27,9 +27,13 @@ add_library(apiary_core
 # at run time (FastestKernel), so the binary still runs on a CPU without AVX2/AVX-512.
 set_source_files_properties(src/batch_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 set_source_files_properties(src/batch_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mfma")
-target_include_directories(apiary_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(apiary_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(apiary_core PRIVATE ${SLEEF_INCLUDE_DIR})
-target_link_libraries(apiary_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE ${SLEEF_LIBRARY} apiary_warnings)
+target_link_libraries(apiary_core PUBLIC Eigen3::Eigen Threads::Threads
+                      PRIVATE ${SLEEF_LIBRARY} $<BUILD_INTERFACE:apiary_warnings>)
+set_target_properties(apiary_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)
+add_library(Apiary::core ALIAS apiary_core)
 
 
 

@@ -11,19 +11,6 @@
 
 namespace apiary::app {
 
-RefineSettings RefineSettingsFor(const Scenario& s) {
-  RefineSettings r;
-  r.h_max_s = s.cptd.max_step_s;
-  r.polish_h_max_s = 0.5 * s.cptd.max_step_s;
-  r.fine_check_tol_m = s.formation_tolerance_m;
-  r.formation_tol_m = std::min(r.formation_tol_m, s.formation_tolerance_m);
-  // Abandon a repair that has stopped converging fast (measured in the scratch study: ~45%
-  // of the LM iterations, median V5 T 78.48 s against 78.35 s without).
-  r.fail_fast_ratio = 0.1;
-  r.fail_fast_after = 10;
-  return r;
-}
-
 FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine,
                         std::optional<std::chrono::steady_clock::time_point> refine_stop_at) {
   FinishedPlan f;

@@ -99,4 +99,9 @@ struct RefineResult {
 RefineResult Refine(const Scenario& scenario, const Eigen::VectorXd& x0,
                     const RefineSettings& settings);
 
+// The refinement settings a scenario implies (apiary plan and apiary-planner use them): its
+// accurate model (cptd.max_step_s) for the grid, half of it for the polish, its tolerance
+// for the final check, and a repair abandoned once it stops converging fast.
+RefineSettings RefineSettingsFor(const Scenario& s);
+
 }  // namespace apiary

@@ -24,9 +24,7 @@ struct FinishedPlan {
   Certificate certificate;             // of x, on the reference grid
 };
 
-// The refinement settings a scenario implies: its accurate model (cptd.max_step_s) for the
-// grid, half of it for the polish, its tolerance for the final check.
-RefineSettings RefineSettingsFor(const Scenario& s);
+using apiary::RefineSettingsFor;  // the core's (apiary/refine.hpp)
 
 // Refines (if `refine`) and certifies the search's best plan. Deterministic, unless
 // `refine_stop_at` (anytime) cuts the refinement.
