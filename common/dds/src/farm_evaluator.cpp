@@ -250,6 +250,14 @@ void FarmEvaluator::Finish(std::uint64_t id) {
   calls_.erase(it);
 }
 
+bool FarmEvaluator::EvaluateHere(Call& call, Chunk& c) {
+  std::vector<Objective> part;
+  local_->Evaluate(*call.problem, call.X.middleCols(c.first, c.count), part);
+  std::copy(part.begin(), part.end(), call.out.begin() + c.first);
+  c.done = true;
+  return --call.remaining == 0;
+}
+
 void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
   Poll(true);
   const auto now = Clock::now();
@@ -330,12 +338,8 @@ void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
       for (auto& [id, call] : calls_) {
         for (auto& c : call.chunks) {
           if (c.done || !c.worker.empty()) continue;
-          std::vector<Objective> part;
-          local_->Evaluate(*call.problem, call.X.middleCols(c.first, c.count), part);
-          std::copy(part.begin(), part.end(), call.out.begin() + c.first);
-          c.done = true;
           ++stats_.chunks_local;
-          if (--call.remaining == 0) finished.push_back(id);
+          if (EvaluateHere(call, c)) finished.push_back(id);
         }
       }
       for (std::uint64_t id : finished) Finish(id);
@@ -355,13 +359,9 @@ void FarmEvaluator::Pump(std::chrono::milliseconds wait) {
       Call& call = it->second;
       for (auto c = call.chunks.rbegin(); c != call.chunks.rend(); ++c) {
         if (c->done || !c->worker.empty()) continue;
-        std::vector<Objective> part;
-        local_->Evaluate(*call.problem, call.X.middleCols(c->first, c->count), part);
-        std::copy(part.begin(), part.end(), call.out.begin() + c->first);
-        c->done = true;
         ++stats_.chunks_helped;
         helped = true;
-        if (--call.remaining == 0) finished = it->first;
+        if (EvaluateHere(call, *c)) finished = it->first;
         break;
       }
     }

@@ -10,9 +10,9 @@
 //
 // Submit / WaitAny (MinimizeAll, for the plan's independent starts): every batch submitted
 // since the last wait travels together, one round trip for all of them, cut into chunks
-// over the ready workers; the costs are split back by batch. On one host a round trip costs
-// more than 16 candidates' work, so carrying the starts' batches together is what lets the
-// farm pay (docs/dds.md, "Where the round trip goes").
+// over the ready workers; the costs are split back by batch. A round trip costs more than
+// 16 V5 candidates' work, so carrying the starts' batches together cuts the farm's overhead
+// four-fold (it still does not beat two local threads on one host: docs/dds.md).
 //
 // Whom it trusts (docs/security.md): a worker name is bound to the participant that first
 // announced it (with DDS Security, only to a participant whose certificate is
@@ -167,6 +167,8 @@ class FarmEvaluator final : public BatchEvaluator {
   void TakeResult(const Received<msg::EvalResult_>& received);
   void Launch(const Problem& problem, CandidateBatch X, std::vector<Part> parts);
   void Finish(std::uint64_t call);  // its parts' costs to done_, the call removed
+  // Evaluates an unassigned chunk in this process; true if that finished its call.
+  bool EvaluateHere(Call& call, Chunk& chunk);
 
   Node& node_;
   FarmOptions options_;
