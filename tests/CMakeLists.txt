@@ -30,6 +30,11 @@ add_test(NAME docs_paths COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_paths.sh ${PRO
 add_test(NAME security_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_script.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(security_script PROPERTIES TIMEOUT 60)
 
+# The large-swarm scenarios are generated: the script must reproduce the shipped files.
+add_test(NAME scenarios_generated
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenarios_generated.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(scenarios_generated PROPERTIES TIMEOUT 60)
+
 add_test(NAME cli_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_roundtrip.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_roundtrip PROPERTIES TIMEOUT 120)

@@ -6,6 +6,7 @@
 
 #include "apiary/certificate.hpp"
 #include "apiary/config.hpp"
+#include "apiary/construct.hpp"
 #include "apiary/formation_problem.hpp"
 #include "apiary/optimizer.hpp"
 #include "apiary/refine.hpp"
@@ -106,6 +107,82 @@ TEST(Refine, NeverReturnsWorseThanItsStart) {
   } else {
     EXPECT_TRUE(Certify(s, r.x).feasible());
   }
+}
+
+Scenario Wedge20Grid() {
+  return LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/wedge20_grid.yaml");
+}
+
+// Every UAV's terminal error on the construction's own grid is what the solves converged
+// to; the certificate is on the reference. A constructed start is not a plan yet (the pairs
+// are left to the refinement), but every UAV must be close to its place.
+TEST(Construct, PlacesEveryUavOfA20UavSwarmAndDoesNotDependOnTheThreads) {
+  const Scenario s = Wedge20Grid();
+  ConstructSettings cs;
+  cs.dt_factor = 1.5;
+  cs.threads = 1;
+  const ConstructResult a = Construct(s, cs);
+  ASSERT_TRUE(a.found) << a.status;
+  ASSERT_EQ(a.x.size(), s.dimension());
+  EXPECT_GE(a.x[s.dimension() - 1], a.dt_min_s);
+  const Certificate c = Certify(s, a.x);
+  EXPECT_TRUE(c.in_model);
+  EXPECT_TRUE(c.controls_in_bounds);
+  EXPECT_LT(c.max_terminal_error_m, 20.0);  // the construction grid (0.5 s) against 0.0125 s
+  cs.threads = 2;
+  const ConstructResult b = Construct(s, cs);
+  EXPECT_EQ(a.x, b.x);  // bit for bit
+  EXPECT_EQ(a.lm_iterations, b.lm_iterations);
+}
+
+TEST(Construct, ItsSeedMovesThePlacementAndTheStartIsStillFound) {
+  const Scenario s = Wedge20Grid();
+  ConstructSettings cs;
+  cs.threads = 2;
+  cs.seed = 0;
+  const ConstructResult a = Construct(s, cs);
+  cs.seed = 7;
+  const ConstructResult b = Construct(s, cs);
+  const ConstructResult b2 = Construct(s, cs);
+  ASSERT_TRUE(a.found && b.found) << a.status << " " << b.status;
+  EXPECT_NE(a.x, b.x);
+  EXPECT_EQ(b.x, b2.x);
+}
+
+// The refinement repairs the constructed start's pairs and lowers its T; its rollouts on 2
+// threads give the same plan bit for bit.
+TEST(Construct, RefinedItPassesTheCertificateOnOneOrTwoThreads) {
+  const Scenario s = Wedge20Grid();
+  ConstructSettings cs;
+  cs.dt_factor = 1.5;
+  cs.threads = 2;
+  const ConstructResult c = Construct(s, cs);
+  ASSERT_TRUE(c.found) << c.status;
+  RefineSettings rs = RefineSettingsFor(s);
+  rs.threads = 1;
+  const RefineResult r1 = Refine(s, c.x, rs);
+  rs.threads = 2;
+  const RefineResult r2 = Refine(s, c.x, rs);
+  ASSERT_TRUE(r1.improved) << r1.status;
+  EXPECT_EQ(r1.x, r2.x);
+  EXPECT_LT(r1.T_end, r1.T_start);
+  const Certificate cert = Certify(s, r1.x);
+  EXPECT_TRUE(cert.passed()) << cert.failure(s);
+}
+
+// With no dt_p at which every UAV can reach its place (here: T <= 6 s for moves of
+// kilometres), the construction says so and hands on every UAV's trim, deterministically.
+TEST(Construct, AnUnreachableFormationIsReportedNotFound) {
+  Scenario s = Wedge20Grid();
+  s.cptd.dt_max_s = 1.2;
+  ConstructSettings cs;
+  cs.threads = 2;
+  const ConstructResult a = Construct(s, cs);
+  EXPECT_FALSE(a.found);
+  EXPECT_EQ(a.status, "no_dt");
+  ASSERT_EQ(a.x.size(), s.dimension());
+  EXPECT_EQ(a.x[s.dimension() - 1], 1.2);
+  EXPECT_FALSE(Certify(s, a.x).passed());
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Loading scenarios and presets: the shipped files load, and every rule has its error.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -41,11 +43,15 @@ std::string ScenarioError(const std::string& text) {
 }
 
 TEST(ScenarioFiles, EveryShippedScenarioLoads) {
-  for (const char* name : {"paper_v5", "paper_v5_dsafe5m", "line5", "triangle7"}) {
-    const Scenario s = LoadScenarioFile(kDir + "scenarios/" + name + ".yaml");
-    EXPECT_EQ(s.name, name);
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(kDir + "scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    const Scenario s = LoadScenarioFile(e.path().string());
+    EXPECT_EQ(s.name, e.path().stem().string());
     EXPECT_NO_THROW(FormationProblem{s});
+    ++n;
   }
+  EXPECT_GE(n, 9);  // the paper's, line5, triangle7, grid20 and the large swarms
 }
 
 TEST(ScenarioFiles, PaperV5IsTable3InSiUnits) {

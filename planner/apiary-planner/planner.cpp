@@ -474,8 +474,10 @@ class Planner::Impl {
     // workers are idle by then) and certified; the plan is the best certified start.
     app::PipelineResult pr;
     try {
+      const app::ConstructMode construct = o_.run.ResolveConstruct(s.num_uavs());
       pr = app::PlanWithStarts(
-          *problem, optimizer, preset.settings, *farm_, budget, seed, o_.run.starts, o_.refine,
+          *problem, optimizer, preset.settings, *farm_, budget, seed,
+          o_.run.ResolveStarts(construct), o_.refine,
           static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
           [&](const TracePoint& p) {
             const auto now = Clock::now();
@@ -486,7 +488,7 @@ class Planner::Impl {
             Status(kOptimising, "optimising", nullptr, p.cycle, p.evaluations, &p.best,
                    el > 0 ? static_cast<double>(p.evaluations) / el : 0);
           },
-          refine_stop);
+          refine_stop, construct);
     } catch (const std::exception& e) {
       return Fail(e.what());
     }

@@ -38,14 +38,17 @@ void RunPlan(const PlanArgs& a) {
   auto evaluator = MakeEvaluator(threads);
   app::ProgressBar bar(name, static_cast<double>(budget.amount), a.run.progress);
   const bool by_cycles = budget.kind == Budget::Kind::kCycles;
-  const int starts = a.run.starts;
+  const app::ConstructMode construct = a.run.ResolveConstruct(scenario.num_uavs());
+  const int starts = a.run.ResolveStarts(construct);
   const app::PipelineResult pr = app::PlanWithStarts(
       problem, name, preset.settings, *evaluator, budget, a.run.seed, starts, a.refine == "on",
-      threads, [&](const TracePoint& p) {
+      threads,
+      [&](const TracePoint& p) {
         bar.Update(by_cycles ? p.cycle : static_cast<double>(p.evaluations),
                    "cycle " + std::to_string(p.cycle) + "  J " + Fmt("%.6g", p.best.J) + "  T " +
                        Fmt("%.1f", p.best.T) + " s");
-      });
+      },
+      {}, construct);
   bar.Finish();
   const app::FinishedPlan& f = pr.plan;
   const RunResult& r = pr.run;
@@ -54,15 +57,19 @@ void RunPlan(const PlanArgs& a) {
               scenario.num_uavs(), problem.dimension(), name.c_str(),
               static_cast<unsigned long long>(a.run.seed));
   std::string each;
-  for (int k = 0; k < starts; ++k) {
-    each +=
-        (k ? ", " : "") + Fmt("%.2f", pr.start_T_s[k]) + (pr.start_passed[k] ? "" : " (failed)");
+  for (std::size_t k = 0; k < pr.start_T_s.size(); ++k) {
+    each += (k ? ", " : "") + Fmt("%.2f", pr.start_T_s[k]) +
+            (pr.start_constructed[k] ? " (constructed)" : "") +
+            (pr.start_passed[k] ? "" : " (failed)");
   }
-  std::printf(
-      "starts: %d global searches of %lld %s each; certified T per start: %s s; chose "
-      "start %d\n",
-      starts, std::max(1LL, budget.amount / starts), by_cycles ? "cycles" : "evaluations",
-      each.c_str(), pr.chosen + 1);
+  std::string searches = "no global search";
+  if (pr.starts_run > 0) {
+    searches = std::to_string(pr.starts_run) + " global searches of " +
+               std::to_string(std::max(1LL, budget.amount / starts)) +
+               (by_cycles ? " cycles" : " evaluations") + " each";
+  }
+  std::printf("starts: %s, %d constructed; certified T per start: %s s; chose start %d\n",
+              searches.c_str(), pr.constructed, each.c_str(), pr.chosen + 1);
   std::printf("%s", app::DescribeFinishedPlan(scenario, f).c_str());
   std::printf("T = %.3f s   J = %.6g   J1 = %.6g   J2 = %.6g   J3 = %.6g   (certified)\n", o.T, o.J,
               o.J1, o.J2, o.J3);
@@ -72,10 +79,15 @@ void RunPlan(const PlanArgs& a) {
       f.certificate.feasible() ? "yes" : "no");
   std::printf("terminal formation error: %.4g m (worst UAV, certified)\n",
               f.certificate.max_terminal_error_m);
-  std::printf("evaluations: %lld in %d cycles, %.2f s, %.0f evals/s, %d thread%s, %s kernel\n",
-              r.evaluations, r.cycles, r.wall_s,
-              r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0.0, threads,
-              threads == 1 ? "" : "s", KernelName(problem.kernel()).c_str());
+  if (pr.starts_run > 0) {
+    std::printf("evaluations: %lld in %d cycles, %.2f s, %.0f evals/s, %d thread%s, %s kernel\n",
+                r.evaluations, r.cycles, r.wall_s,
+                r.wall_s > 0 ? static_cast<double>(r.evaluations) / r.wall_s : 0.0, threads,
+                threads == 1 ? "" : "s", KernelName(problem.kernel()).c_str());
+  } else {
+    std::printf("evaluations: none (no global search: the plan was constructed, %d thread%s)\n",
+                threads, threads == 1 ? "" : "s");
+  }
   if (!a.output.empty()) {
     app::WriteJsonFile(a.output, app::PlanToJson(problem, r, {a.scenario, budget, threads}, &f));
     std::printf("wrote %s\n", a.output.c_str());

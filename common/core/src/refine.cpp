@@ -5,16 +5,20 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
 #include <Eigen/Cholesky>
 #include <unsupported/Eigen/AutoDiff>
 
+#include "apiary/construct.hpp"
 #include "apiary/dynamics.hpp"
+#include "apiary/rng.hpp"
 
 namespace apiary {
 namespace {
@@ -36,6 +40,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct Layout {
   int N = 0, np = 0, k = 0, G = 0, nl = 0, centre = 0, n = 0;
+  int threads = 1;  // UAV rollouts in parallel (each UAV's is independent of the others)
   int col(int i, int seg, int c) const { return (i * np + seg) * 3 + c; }
   int dt_col() const { return n - 1; }
   int seg_of(int g) const { return (g - 1) / k; }  // segment of grid point g >= 1
@@ -134,13 +139,47 @@ bool RolloutUav(const Scenario& sc, const Layout& L, int i, const double* local,
 bool RolloutAll(const Scenario& sc, const Layout& L, const Eigen::VectorXd& x,
                 std::vector<UavTraj>& trajs, bool with_der) {
   trajs.resize(L.N);
-  std::vector<double> local(L.nl);
-  for (int i = 0; i < L.N; ++i) {
+  auto one = [&](int i, std::vector<double>& local) {
     for (int j = 0; j < 3 * L.np; ++j) local[j] = x[i * 3 * L.np + j];
     local[L.nl - 1] = x[L.dt_col()];
-    if (!RolloutUav(sc, L, i, local.data(), trajs[i], with_der)) return false;
+    return RolloutUav(sc, L, i, local.data(), trajs[i], with_der);
+  };
+  const int nt = std::max(1, std::min(L.threads, L.N / 4));
+  if (nt == 1) {
+    std::vector<double> local(L.nl);
+    for (int i = 0; i < L.N; ++i)
+      if (!one(i, local)) return false;
+    return true;
   }
-  return true;
+  std::vector<char> ok(L.N, 1);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < nt; ++t)
+    pool.emplace_back([&, t] {
+      std::vector<double> local(L.nl);
+      for (int i = t; i < L.N; i += nt) ok[i] = one(i, local);
+    });
+  for (auto& th : pool) th.join();
+  return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+}
+
+// G = J^T J for a J whose rows are sparse (a row touches one or two UAVs' columns): each
+// row's outer product over its nonzeros only.
+Eigen::MatrixXd SparseGram(const Eigen::MatrixXd& J) {
+  const Eigen::Index n = J.cols();
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> R = J;
+  std::vector<Eigen::Index> nz;
+  for (Eigen::Index r = 0; r < R.rows(); ++r) {
+    nz.clear();
+    const double* row = R.row(r).data();
+    for (Eigen::Index c = 0; c < n; ++c)
+      if (row[c] != 0.0) nz.push_back(c);
+    for (Eigen::Index a : nz) {
+      const double va = row[a];
+      for (Eigen::Index b : nz) G(b, a) += va * row[b];
+    }
+  }
+  return G;
 }
 
 // Constraint levels used by the repairs (with margins) and by the final check (none).
@@ -363,6 +402,10 @@ class Stage {
       for (int j : fr0) scale = std::max(scale, Jz.col(j).squaredNorm());
       scale = std::max(scale, 1e-300);
       if (lambda < 0) lambda = st_.lm_lambda0 * scale;
+      // The normal matrix of every free set below is a principal submatrix of J^T J (when
+      // the system is not underdetermined): formed once per iteration, sparsely.
+      const bool primal0 = Jz.rows() >= static_cast<Eigen::Index>(fr0.size());
+      const Eigen::MatrixXd Gz = primal0 ? SparseGram(Jz) : Eigen::MatrixXd();
       bool accepted = false;
       int nclip = 0;
       for (int tr = 0; tr < 12 && !accepted; ++tr) {
@@ -378,8 +421,9 @@ class Stage {
           Eigen::MatrixXd Jf(Jz.rows(), nf);
           for (int a = 0; a < nf; ++a) Jf.col(a) = Jz.col(fr[a]);
           const bool dual = Jf.rows() < nf;
-          Eigen::MatrixXd A =
-              dual ? Eigen::MatrixXd(Jf * Jf.transpose()) : Eigen::MatrixXd(Jf.transpose() * Jf);
+          Eigen::MatrixXd A = dual      ? Eigen::MatrixXd(Jf * Jf.transpose())
+                              : primal0 ? Eigen::MatrixXd(Gz(fr, fr))
+                                        : Eigen::MatrixXd(Jf.transpose() * Jf);
           A.diagonal().array() += std::max(lambda, 1e-12 * scale);
           Eigen::VectorXd dzf;
           if (dual)
@@ -525,11 +569,20 @@ class Stage {
     const int nf = static_cast<int>(fr.size());
     Eigen::MatrixXd Jf(Jz.rows(), nf);
     for (int a = 0; a < nf; ++a) Jf.col(a) = Jz.col(fr[a]);
-    Eigen::MatrixXd A = Jf * Jf.transpose();
-    const double sc = std::max(1e-300, A.diagonal().maxCoeff());
-    A.diagonal().array() += 1e-10 * sc;
-    const Eigen::VectorXd y = A.ldlt().solve(-jt);
-    const Eigen::VectorXd df = Jf.transpose() * y;
+    Eigen::VectorXd df;
+    if (Jf.rows() > nf) {
+      // More residuals than free variables: the least-squares tangent (as regularised).
+      Eigen::MatrixXd A = SparseGram(Jf);
+      const double sc = std::max(1e-300, A.diagonal().maxCoeff());
+      A.diagonal().array() += 1e-10 * sc;
+      df = A.ldlt().solve(-(Jf.transpose() * jt));
+    } else {
+      Eigen::MatrixXd A = Jf * Jf.transpose();
+      const double sc = std::max(1e-300, A.diagonal().maxCoeff());
+      A.diagonal().array() += 1e-10 * sc;
+      const Eigen::VectorXd y = A.ldlt().solve(-jt);
+      df = Jf.transpose() * y;
+    }
     tan = Eigen::VectorXd::Zero(nu_);
     for (int a = 0; a < nf; ++a) tan[fr[a]] = df[a];
   }
@@ -562,6 +615,7 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
   L.centre = sc.centre_index;
   L.n = sc.dimension();
   L.nl = 3 * L.np + 1;
+  L.threads = st.threads;
   // dt_p inside its bounds (a start outside them is repaired at the clipped value).
   const double dt0 = std::clamp(x0[L.n - 1], sc.cptd.dt_min_s, sc.cptd.dt_max_s);
   L.k = std::max(1, static_cast<int>(std::ceil(dt0 / st.h_max_s)));
@@ -790,6 +844,289 @@ RefineSettings RefineSettingsFor(const Scenario& s) {
   r.fail_fast_ratio = 0.1;
   r.fail_fast_after = 10;
   return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// The constructive start (construct.hpp).
+namespace {
+
+// One UAV's controls (scaled z in [0,1]^{3 n_p}) that put it at `goal` at t = n_p dt, from
+// `z` (in: the start, out: the last accepted point): projected, damped minimum-norm LM on
+// the 3 terminal residuals and the speed / flight-path hinges of its own path.
+struct SoloResult {
+  bool converged = false;
+  double error_m = kInf;
+  int iterations = 0;
+};
+
+SoloResult SolveSolo(const Scenario& sc, const Layout& L, int i, const std::array<double, 3>& goal,
+                     double dt, const Eigen::VectorXd& lo, const Eigen::VectorXd& rg,
+                     const Limits& lim, double speed_margin_mps, double tol_m, int max_iter,
+                     Eigen::VectorXd& z) {
+  const int nu = 3 * L.np, nl = L.nl;
+  std::vector<double> local(nl);
+  UavTraj t;
+  auto to_local = [&](const Eigen::VectorXd& zz) {
+    for (int j = 0; j < nu; ++j) local[j] = std::clamp(lo[j] + rg[j] * zz[j], lo[j], lo[j] + rg[j]);
+    local[nl - 1] = dt;
+  };
+  // r and (with_der) J over the nu scaled controls; false when the rollout left the model.
+  double viol_v = 0, viol_g = 0;  // worst hinges of the last build with derivatives
+  auto build = [&](const Eigen::VectorXd& zz, bool with_der, Eigen::VectorXd& r, Eigen::MatrixXd& J,
+                   double& err) -> bool {
+    if (with_der) viol_v = viol_g = 0;
+    to_local(zz);
+    if (!RolloutUav(sc, L, i, local.data(), t, with_der)) return false;
+    std::vector<double> rv;
+    std::vector<double> rows;
+    auto V = [&](int g, int q) { return t.val[static_cast<size_t>(g) * kQ + q]; };
+    auto add_row = [&](int g, int q, double w) {
+      rows.resize(rows.size() + nu, 0.0);
+      double* row = &rows[rows.size() - nu];
+      if (!with_der) return;
+      const double* d = &t.der[(static_cast<size_t>(g) * kQ + q) * nl];
+      const int s = g == 0 ? -1 : L.seg_of(g);
+      for (int p = 0; p <= s; ++p)
+        for (int c = 0; c < 3; ++c) row[3 * p + c] = w * d[3 * p + c] * rg[3 * p + c];
+    };
+    double e2 = 0;
+    for (int q = 0; q < 3; ++q) {
+      const double e = V(L.G, q) - goal[q];
+      e2 += e * e;
+      rv.push_back(e / kL);
+      add_row(L.G, q, 1.0 / kL);
+    }
+    err = std::sqrt(e2);
+    for (int g = 1; g <= L.G; ++g) {
+      const double v = V(g, 3), ga = V(g, 4);
+      if (v < lim.v_lo) {
+        rv.push_back((lim.v_lo - v) / kVs);
+        add_row(g, 3, -1.0 / kVs);
+        if (with_der) viol_v = std::max(viol_v, lim.v_lo - v);
+      }
+      if (std::abs(ga) > lim.g_hi) {
+        rv.push_back(std::abs(ga) - lim.g_hi);
+        add_row(g, 4, ga > 0 ? 1.0 : -1.0);
+        if (with_der) viol_g = std::max(viol_g, std::abs(ga) - lim.g_hi);
+      }
+    }
+    r = Eigen::Map<Eigen::VectorXd>(rv.data(), static_cast<Eigen::Index>(rv.size()));
+    if (with_der)
+      J = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          rows.data(), static_cast<Eigen::Index>(rv.size()), nu);
+    return true;
+  };
+  SoloResult res;
+  Eigen::VectorXd r, rn;
+  Eigen::MatrixXd J, Jn;
+  double err = kInf;
+  if (!build(z, true, r, J, err)) return res;
+  double cost = 0.5 * r.squaredNorm(), lambda = -1, nu_f = 2;
+  for (int it = 0;; ++it) {
+    res.error_m = err;
+    // Hinges within half their margins (as a refinement repair accepts them).
+    const bool hinges_ok = viol_v <= 0.5 * speed_margin_mps && viol_g <= 0.005;
+    if (err <= tol_m && hinges_ok) {
+      res.converged = true;
+      return res;
+    }
+    if (it >= max_iter) return res;
+    const Eigen::VectorXd g = J.transpose() * r;
+    std::vector<int> fr;
+    for (int j = 0; j < nu; ++j) {
+      if (z[j] <= 0.0 && g[j] > 0) continue;
+      if (z[j] >= 1.0 && g[j] < 0) continue;
+      fr.push_back(j);
+    }
+    const int nf = static_cast<int>(fr.size());
+    if (nf == 0) return res;
+    Eigen::MatrixXd Jf(J.rows(), nf);
+    for (int a = 0; a < nf; ++a) Jf.col(a) = J.col(fr[a]);
+    const Eigen::MatrixXd G0 = Jf * Jf.transpose();
+    const double scale = std::max(1e-300, G0.diagonal().maxCoeff());
+    if (lambda < 0) lambda = 1e-6 * scale;
+    bool accepted = false;
+    for (int tr = 0; tr < 12 && !accepted; ++tr) {
+      Eigen::MatrixXd A = G0;
+      A.diagonal().array() += std::max(lambda, 1e-12 * scale);
+      const Eigen::VectorXd df = -Jf.transpose() * A.ldlt().solve(r);
+      Eigen::VectorXd zn = z;
+      for (int a = 0; a < nf; ++a) zn[fr[a]] = std::clamp(z[fr[a]] + df[a], 0.0, 1.0);
+      const double pred = cost - 0.5 * (r + J * (zn - z)).squaredNorm();
+      double en = kInf;
+      const bool ok = build(zn, false, rn, Jn, en);
+      const double cn = ok ? 0.5 * rn.squaredNorm() : kInf;
+      const double rho = pred > 0 ? (cost - cn) / pred : -1;
+      if (ok && cn < cost && rho > 1e-4) {
+        accepted = true;
+        z = zn;
+        lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+        nu_f = 2;
+      } else {
+        lambda *= nu_f;
+        nu_f *= 2;
+      }
+    }
+    if (!accepted) return res;
+    ++res.iterations;
+    if (!build(z, true, r, J, err)) return res;
+    cost = 0.5 * r.squaredNorm();
+  }
+}
+
+}  // namespace
+
+ConstructResult Construct(const Scenario& sc, const ConstructSettings& cs) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ConstructResult res;
+  Layout L;
+  L.N = sc.num_uavs();
+  L.np = sc.cptd.segments;
+  L.centre = sc.centre_index;
+  L.n = sc.dimension();
+  L.nl = 3 * L.np + 1;
+  const int nu = 3 * L.np;
+  const ControlBounds& b = sc.bounds;
+  const double blo[3] = {b.lower.thrust_n, b.lower.load_factor, b.lower.roll_rad};
+  const double bhi[3] = {b.upper.thrust_n, b.upper.load_factor, b.upper.roll_rad};
+  Eigen::VectorXd lo(nu), rg(nu);
+  for (int j = 0; j < nu; ++j) {
+    lo[j] = blo[j % 3];
+    rg[j] = bhi[j % 3] - blo[j % 3];
+  }
+  const ModelLimits& ml = sc.objective.limits;
+  const Limits lim{0, kInf, ml.v_min_mps + cs.speed_margin_mps,
+                   std::min(cs.gamma_limit_rad, ml.gamma_max_rad - 0.01)};
+  // Trim of UAV i: steady flight at its initial speed and flight-path angle, wings level.
+  auto trim = [&](int i) {
+    const UavState& s = sc.uavs[i].initial;
+    const Airframe& a = sc.airframe;
+    const double u[3] = {a.drag_factor() * s.v * s.v + a.weight_n * std::sin(s.gamma),
+                         std::cos(s.gamma), 0.0};
+    Eigen::VectorXd z(nu);
+    for (int j = 0; j < nu; ++j) z[j] = std::clamp((u[j % 3] - lo[j]) / rg[j], 0.0, 1.0);
+    return z;
+  };
+  // All UAVs at one dt: the centre flies its trim; every other UAV is solved alone for
+  // its place relative to the centre's end point (the UAVs are independent given the
+  // centre, so they are solved on up to cs.threads threads, bit-identically).
+  std::vector<Eigen::VectorXd> zs(L.N);
+  // The seed's perturbation of the formation's placement, drawn once (per axis, a fraction
+  // of the rms displacement at each dt_p).
+  std::array<double, 3> dc{0, 0, 0};
+  if (cs.seed != 0) {
+    Rng rng(cs.seed);
+    for (int q = 0; q < 3; ++q) dc[q] = rng.Uniform(-1, 1) * cs.placement_jitter;
+  }
+  // abort_early: stop at the first UAV that fails (which others were solved then depends on
+  // the threads' timing, so only a try whose plan is not kept may abort).
+  auto solve_all = [&](double dt, bool abort_early) -> int {
+    L.k = std::max(1, static_cast<int>(std::ceil(dt / cs.h_max_s)));
+    L.G = L.np * L.k;
+    // Every UAV's trim end point e_i; the formation is placed where it needs the least
+    // squared displacement overall: its centre at c = mean_i (e_i - r_i).
+    std::vector<std::array<double, 3>> ends(L.N);
+    std::array<double, 3> c{0, 0, 0};
+    for (int i = 0; i < L.N; ++i) {
+      zs[i] = trim(i);
+      std::vector<double> li(L.nl);
+      for (int j = 0; j < nu; ++j) li[j] = lo[j] + rg[j] * zs[i][j];
+      li[L.nl - 1] = dt;
+      UavTraj ti;
+      if (!RolloutUav(sc, L, i, li.data(), ti, false)) return 0;
+      for (int q = 0; q < 3; ++q) {
+        ends[i][q] = ti.val[static_cast<size_t>(L.G) * kQ + q];
+        c[q] += (ends[i][q] - sc.uavs[i].target_offset_m[q]) / L.N;
+      }
+    }
+    double ms = 0;  // mean squared displacement to the places
+    for (int i = 0; i < L.N; ++i)
+      for (int q = 0; q < 3; ++q) {
+        const double d = c[q] + sc.uavs[i].target_offset_m[q] - ends[i][q];
+        ms += d * d / L.N;
+      }
+    for (int q = 0; q < 3; ++q) c[q] += dc[q] * std::sqrt(ms);
+    std::vector<char> ok(L.N, 0);
+    std::vector<int> iters(L.N, 0);
+    std::atomic<bool> failed{false};  // one UAV failed: the others need not be solved
+    auto work = [&](int i) {
+      if (failed.load()) return;
+      const auto& off = sc.uavs[i].target_offset_m;
+      const std::array<double, 3> goal{c[0] + off[0], c[1] + off[1], c[2] + off[2]};
+      const std::array<double, 3>& p0 = ends[i];
+      // Homotopy on the goal: from the trim's own end point to the place, in equal steps
+      // (a long horizon makes the end point very nonlinear in the controls).
+      SoloResult s;
+      for (int h = 1; h <= cs.homotopy_steps; ++h) {
+        const double f = static_cast<double>(h) / cs.homotopy_steps;
+        const std::array<double, 3> gh{p0[0] + f * (goal[0] - p0[0]), p0[1] + f * (goal[1] - p0[1]),
+                                       p0[2] + f * (goal[2] - p0[2])};
+        const bool last = h == cs.homotopy_steps;
+        s = SolveSolo(sc, L, i, gh, dt, lo, rg, lim, cs.speed_margin_mps,
+                      last ? cs.tol_m : cs.stage_tol_m, cs.max_iterations, zs[i]);
+        iters[i] += s.iterations;
+        if (!s.converged) break;
+      }
+      ok[i] = s.converged;
+      if (!s.converged && abort_early) failed = true;
+    };
+    const int nt = std::max(1, std::min(cs.threads, L.N));
+    std::vector<std::thread> pool;
+    for (int t = 0; t < nt; ++t)
+      pool.emplace_back([&, t] {
+        for (int i = t; i < L.N; i += nt) work(i);
+      });
+    for (auto& th : pool) th.join();
+    int n_ok = 0;
+    for (int i = 0; i < L.N; ++i) {
+      n_ok += ok[i];
+      if (!abort_early) res.lm_iterations += iters[i];
+    }
+    return n_ok;
+  };
+  // The least dt (to a factor) at which every UAV reaches its place: up from dt_start by
+  // `grow` to the first success, then bisection between it and the last failure.
+  double dt_ok = -1, dt_bad = -1;
+  for (double dt = std::max(sc.cptd.dt_min_s, cs.dt_start_s);; dt *= cs.grow) {
+    dt = std::min(dt, sc.cptd.dt_max_s);
+    ++res.tries;
+    if (solve_all(dt, true) == L.N) {
+      dt_ok = dt;
+      break;
+    }
+    dt_bad = dt;
+    if (dt >= sc.cptd.dt_max_s) break;
+  }
+  if (dt_ok < 0) {
+    // Every UAV on its trim at the largest dt_p: a plan to hand on, never a feasible one.
+    res.x = Eigen::VectorXd(L.n);
+    for (int i = 0; i < L.N; ++i) res.x.segment(i * nu, nu) = lo + rg.cwiseProduct(trim(i));
+    res.x[L.n - 1] = sc.cptd.dt_max_s;
+    res.status = "no_dt";
+    res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
+  if (dt_bad > 0) {
+    for (int s = 0; s < cs.bisections; ++s) {
+      const double mid = std::sqrt(dt_ok * dt_bad);
+      ++res.tries;
+      if (solve_all(mid, true) == L.N)
+        dt_ok = mid;
+      else
+        dt_bad = mid;
+    }
+  }
+  res.dt_min_s = dt_ok;
+  const double dt = std::min(sc.cptd.dt_max_s, dt_ok * cs.dt_factor);
+  ++res.tries;
+  res.found = solve_all(dt, false) == L.N;
+  res.x = Eigen::VectorXd(L.n);
+  for (int i = 0; i < L.N; ++i)
+    for (int j = 0; j < nu; ++j) res.x[i * nu + j] = lo[j] + rg[j] * zs[i][j];
+  res.x[L.n - 1] = dt;
+  res.status = res.found ? "found" : "failed_at_margin";
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
 }
 
 }  // namespace apiary

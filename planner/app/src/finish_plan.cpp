@@ -1,8 +1,10 @@
 #include "apiary/app/finish_plan.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <iterator>
 #include <stdexcept>
 #include <thread>
 
@@ -12,13 +14,15 @@
 namespace apiary::app {
 
 FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine,
-                        std::optional<std::chrono::steady_clock::time_point> refine_stop_at) {
+                        std::optional<std::chrono::steady_clock::time_point> refine_stop_at,
+                        int refine_threads) {
   FinishedPlan f;
   f.search = run.best;
   f.x = run.best_x;
   if (refine) {
     RefineSettings rs = RefineSettingsFor(problem.scenario());
     rs.stop_at = refine_stop_at;
+    rs.threads = refine_threads;
     f.refine = Refine(problem.scenario(), run.best_x, rs);
     if (f.refine->improved) f.x = f.refine->x;
   }
@@ -35,44 +39,25 @@ std::uint64_t StartSeed(std::uint64_t seed, int k) {
   return z ^ (z >> 31);
 }
 
-PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string& optimizer,
-                              const OptimizerSettings& settings, BatchEvaluator& evaluator,
-                              const Budget& budget, std::uint64_t seed, int starts, bool refine,
-                              int threads, const ProgressFn& progress,
-                              std::optional<std::chrono::steady_clock::time_point> refine_stop_at) {
-  if (starts < 1) {
-    throw std::invalid_argument("starts = " + std::to_string(starts) + ": must be >= 1");
-  }
-  Budget share = budget;
-  share.amount = std::max(1LL, budget.amount / starts);
-  OptimizerSettings fitted = settings;
-  FitGaHorizon(fitted, share);  // the GA's mutation decays over its own start's budget
-  // The starts search side by side, each with a batch in flight, so that the farm has
-  // `starts` batches to spread over its workers at any time (docs/dds.md). Each start's
-  // result is the one it would reach alone; a deadline cuts them all at once.
-  std::vector<std::unique_ptr<Optimizer>> owned;
-  std::vector<Optimizer*> opts;
-  std::vector<std::uint64_t> seeds;
-  for (int k = 0; k < starts; ++k) {
-    seeds.push_back(StartSeed(seed, k));
-    owned.push_back(MakeOptimizer(optimizer, fitted, problem, seeds.back()));
-    opts.push_back(owned.back().get());
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<RunResult> runs = MinimizeAll(opts, problem, evaluator, share, seeds, progress);
-  const double search_wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  starts = static_cast<int>(runs.size());
-  // Refine and certify every start; each result depends on its start only.
-  std::vector<FinishedPlan> done(starts);
-  const int n_threads = std::max(1, std::min(threads, starts));
+namespace {
+
+// FinishPlan of every run, on up to `threads` threads (one run each; the rest of the
+// threads go to each refinement's rollouts). Each result depends on its run only.
+std::vector<FinishedPlan> FinishAll(
+    const FormationProblem& problem, const std::vector<RunResult>& runs, bool refine, int threads,
+    std::optional<std::chrono::steady_clock::time_point> refine_stop_at) {
+  const int n = static_cast<int>(runs.size());
+  std::vector<FinishedPlan> done(n);
+  if (n == 0) return done;
+  const int n_threads = std::max(1, std::min(threads, n));
+  const int inner = std::max(1, threads / n_threads);
   std::vector<std::thread> pool;
   std::vector<std::exception_ptr> errors(n_threads);
   for (int t = 0; t < n_threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        for (int k = t; k < starts; k += n_threads)
-          done[k] = FinishPlan(problem, runs[k], refine, refine_stop_at);
+        for (int k = t; k < n; k += n_threads)
+          done[k] = FinishPlan(problem, runs[k], refine, refine_stop_at, inner);
       } catch (...) {
         errors[t] = std::current_exception();
       }
@@ -82,11 +67,91 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   for (auto& e : errors) {
     if (e) std::rethrow_exception(e);
   }
+  return done;
+}
+
+}  // namespace
+
+PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string& optimizer,
+                              const OptimizerSettings& settings, BatchEvaluator& evaluator,
+                              const Budget& budget, std::uint64_t seed, int starts, bool refine,
+                              int threads, const ProgressFn& progress,
+                              std::optional<std::chrono::steady_clock::time_point> refine_stop_at,
+                              ConstructMode construct) {
+  if (starts < 1) {
+    throw std::invalid_argument("starts = " + std::to_string(starts) + ": must be >= 1");
+  }
+  // Constructed starts first (they decide whether kOnly needs the search at all), one after
+  // the other, each on all the threads.
+  std::vector<RunResult> built;
+  std::vector<FinishedPlan> built_done;
+  if (construct != ConstructMode::kOff) {
+    const int nc = construct == ConstructMode::kOnly ? starts : 1;
+    for (int k = 0; k < nc; ++k) {
+      ConstructSettings cs;
+      cs.threads = threads;
+      cs.seed = StartSeed(seed, k);
+      // The construction ignores the pairs; the refinement repairs them at the start's T,
+      // which may need more room than the least dt_p gives: a failed start is rebuilt
+      // with more (measured on the 20-UAV grid: 1.15 x failed where 1.5 x passed).
+      const int attempts = static_cast<int>(std::size(kConstructDtFactors));
+      for (int a = 0; a < attempts; ++a) {
+        cs.dt_factor = kConstructDtFactors[a];
+        const ConstructResult c = Construct(problem.scenario(), cs);
+        RunResult run;
+        run.best_x = c.x;
+        run.best = problem.Evaluate(run.best_x.data());
+        run.wall_s = c.wall_s;
+        FinishedPlan f = FinishPlan(problem, run, refine, refine_stop_at, threads);
+        f.construct = c;
+        if (f.certificate.passed() || !c.found || !refine || a + 1 == attempts) {
+          built.push_back(std::move(run));
+          built_done.push_back(std::move(f));
+          break;
+        }
+      }
+    }
+  }
+  const bool search = construct != ConstructMode::kOnly ||
+                      std::none_of(built_done.begin(), built_done.end(),
+                                   [](const FinishedPlan& f) { return f.certificate.passed(); });
+
+  std::vector<RunResult> runs;
+  double search_wall_s = 0;
+  if (search) {
+    Budget share = budget;
+    share.amount = std::max(1LL, budget.amount / starts);
+    OptimizerSettings fitted = settings;
+    FitGaHorizon(fitted, share);  // the GA's mutation decays over its own start's budget
+    // The starts search side by side, each with a batch in flight, so that the farm has
+    // `starts` batches to spread over its workers at any time (docs/dds.md). Each start's
+    // result is the one it would reach alone; a deadline cuts them all at once.
+    std::vector<std::unique_ptr<Optimizer>> owned;
+    std::vector<Optimizer*> opts;
+    std::vector<std::uint64_t> seeds;
+    for (int k = 0; k < starts; ++k) {
+      seeds.push_back(StartSeed(seed, k));
+      owned.push_back(MakeOptimizer(optimizer, fitted, problem, seeds.back()));
+      opts.push_back(owned.back().get());
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    runs = MinimizeAll(opts, problem, evaluator, share, seeds, progress);
+    search_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const int searched = static_cast<int>(runs.size());
+  // Refine and certify every searched start; each result depends on its start only.
+  std::vector<FinishedPlan> done = FinishAll(problem, runs, refine, threads, refine_stop_at);
+  for (std::size_t k = 0; k < built.size(); ++k) {
+    runs.push_back(built[k]);
+    done.push_back(built_done[k]);
+  }
   PipelineResult r;
-  for (int k = 0; k < starts; ++k) {
+  const int all = static_cast<int>(done.size());
+  for (int k = 0; k < all; ++k) {
     const Certificate& c = done[k].certificate;
     r.start_T_s.push_back(c.objective.T);
     r.start_passed.push_back(c.passed());
+    r.start_constructed.push_back(k >= searched);
     const Certificate& best = done[r.chosen].certificate;
     const bool better = c.passed() != best.passed() ? c.passed() : c.objective.J < best.objective.J;
     if (k > 0 && better) r.chosen = k;
@@ -95,11 +160,12 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   r.run = runs[r.chosen];
   r.run.evaluations = 0;
   r.run.wall_s = search_wall_s;
-  for (const RunResult& run : runs) {
-    r.run.evaluations += run.evaluations;
-    r.run.cut = r.run.cut || run.cut;
+  for (int k = 0; k < searched; ++k) {
+    r.run.evaluations += runs[k].evaluations;
+    r.run.cut = r.run.cut || runs[k].cut;
   }
-  r.starts_run = starts;
+  r.starts_run = searched;
+  r.constructed = static_cast<int>(built.size());
   return r;
 }
 
@@ -125,6 +191,15 @@ nlohmann::json CertificateToJson(const Scenario& s, const Certificate& c) {
           {"objective", ObjectiveToJson(c.objective)}};
 }
 
+nlohmann::json ConstructToJson(const ConstructResult& c) {
+  return {{"found", c.found},
+          {"status", c.status},
+          {"least_dt_p_s", c.dt_min_s},
+          {"dt_p_tried", c.tries},
+          {"lm_iterations", c.lm_iterations},
+          {"wall_s", c.wall_s}};
+}
+
 nlohmann::json RefineToJson(const RefineResult& r) {
   return {{"improved", r.improved},
           {"status", r.status},
@@ -142,10 +217,19 @@ nlohmann::json RefineToJson(const RefineResult& r) {
 std::string DescribeFinishedPlan(const Scenario& s, const FinishedPlan& f) {
   char b[2048];
   std::string out;
-  std::snprintf(b, sizeof b,
-                "global search: T = %.3f s, J = %.6g, formation error %.3f m on its own model "
-                "(%d RK4 steps per segment)\n",
-                f.search.T, f.search.J, f.search.formation_error_m, s.cptd.substeps);
+  if (f.construct) {
+    const ConstructResult& c = *f.construct;
+    std::snprintf(b, sizeof b,
+                  "constructed start: %s, T = %.3f s (least dt_p %.3f s, %d tried, %d LM "
+                  "iterations, %.2f s); formation error %.3f m on the search model\n",
+                  c.status.c_str(), f.search.T, c.dt_min_s, c.tries, c.lm_iterations, c.wall_s,
+                  f.search.formation_error_m);
+  } else {
+    std::snprintf(b, sizeof b,
+                  "global search: T = %.3f s, J = %.6g, formation error %.3f m on its own model "
+                  "(%d RK4 steps per segment)\n",
+                  f.search.T, f.search.J, f.search.formation_error_m, s.cptd.substeps);
+  }
   out += b;
   if (f.refine) {
     const RefineResult& r = *f.refine;

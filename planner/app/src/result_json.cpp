@@ -116,6 +116,8 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
   };
   if (finished) {
     doc["search_objective"] = ObjectiveToJson(finished->search);
+    doc["construction"] =
+        finished->construct ? ConstructToJson(*finished->construct) : json(nullptr);
     doc["refinement"] = finished->refine ? RefineToJson(*finished->refine) : json(nullptr);
     doc["certificate"] = CertificateToJson(sc, finished->certificate);
   }

@@ -1,4 +1,6 @@
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "apiary/app/run_options.hpp"
@@ -49,8 +51,18 @@ void RunOptions::Register(CLI::App& cmd) {
   c->excludes(e);
   cmd.add_option("--starts", starts,
                  "Global searches, each with an equal share of the budget and its own seed, each "
-                 "refined; the plan is the best certified one (1: one search, the whole budget)")
+                 "refined; the plan is the best certified one (1: one search, the whole budget). "
+                 "With --construct only: constructed starts (default 1)")
       ->check(CLI::Range(1, 64))
+      ->each([this](const std::string&) { starts_given = true; })
+      ->capture_default_str();
+  cmd.add_option("--construct", construct,
+                 "The constructive start (docs/optimizers.md): only (the plan is built and "
+                 "refined without a global search; the search runs only if no constructed "
+                 "start passes its certificate), join (one constructed start beside the "
+                 "searches), off, auto (only above " +
+                     std::to_string(kConstructAbove) + " UAVs, off otherwise)")
+      ->check(CLI::IsMember({"auto", "off", "join", "only"}))
       ->capture_default_str();
   cmd.add_option("--threads", threads, "Evaluation threads (0: all cores)")
       ->check(CLI::Range(0, 1024))
@@ -93,6 +105,22 @@ Kernel RunOptions::ResolveKernel() const {
     throw std::invalid_argument("--kernel = '" + kernel + "': this CPU does not support it");
   }
   return k;
+}
+
+ConstructMode RunOptions::ResolveConstruct(int num_uavs) const {
+  if (construct == "off") return ConstructMode::kOff;
+  if (construct == "join") return ConstructMode::kJoin;
+  if (construct == "only") return ConstructMode::kOnly;
+  if (construct != "auto") {
+    throw std::invalid_argument("--construct = '" + construct +
+                                "': must be one of auto, off, join, only");
+  }
+  return num_uavs > kConstructAbove ? ConstructMode::kOnly : ConstructMode::kOff;
+}
+
+int RunOptions::ResolveStarts(ConstructMode mode) const {
+  if (mode == ConstructMode::kOnly && !starts_given) return 1;
+  return starts;
 }
 
 int RunOptions::ResolveThreads() const {

@@ -19,7 +19,8 @@
 //   5. Polish: the least-T point re-repaired at its T on a finer grid (h <= polish_h_max_s).
 //   6. Acceptance: the result is checked against every constraint (no margins) on its grid
 //      and on a grid twice as fine; never worse than the start (else x0 unchanged).
-// Every stop is by a count: the result is bit-identical run to run. No threads, no output.
+// Every stop is by a count: the result is bit-identical run to run, whatever `threads`.
+// No output.
 #pragma once
 
 #include <chrono>
@@ -77,6 +78,8 @@ struct RefineSettings {
   // first step after this instant; the result is the best point accepted by then (checked
   // as always). Only a stage cut by it depends on the machine's speed.
   std::optional<std::chrono::steady_clock::time_point> stop_at;
+  // Threads for the UAVs' rollouts (used from 8 UAVs up; the result does not depend on it).
+  int threads = 1;
 };
 
 struct RefineResult {

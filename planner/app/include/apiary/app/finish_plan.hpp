@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apiary/certificate.hpp"
+#include "apiary/construct.hpp"
 #include "apiary/formation_problem.hpp"
 #include "apiary/optimizer.hpp"
 #include "apiary/refine.hpp"
@@ -18,10 +19,11 @@
 namespace apiary::app {
 
 struct FinishedPlan {
-  Eigen::VectorXd x;                   // the plan: refined when that improved it
-  Objective search;                    // the global search's best, on the search model
-  std::optional<RefineResult> refine;  // when the stage ran
-  Certificate certificate;             // of x, on the reference grid
+  Eigen::VectorXd x;                         // the plan: refined when that improved it
+  Objective search;                          // the global search's best, on the search model
+  std::optional<ConstructResult> construct;  // when the start was constructed, not searched
+  std::optional<RefineResult> refine;        // when the stage ran
+  Certificate certificate;                   // of x, on the reference grid
 };
 
 using apiary::RefineSettingsFor;  // the core's (apiary/refine.hpp)
@@ -29,7 +31,21 @@ using apiary::RefineSettingsFor;  // the core's (apiary/refine.hpp)
 // Refines (if `refine`) and certifies the search's best plan. Deterministic, unless
 // `refine_stop_at` (anytime) cuts the refinement.
 FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, bool refine,
-                        std::optional<std::chrono::steady_clock::time_point> refine_stop_at = {});
+                        std::optional<std::chrono::steady_clock::time_point> refine_stop_at = {},
+                        int refine_threads = 1);
+
+// Where the plan's starts come from (docs/optimizers.md, "Large swarms"):
+//   kOff:  the global searches only (the paper's pipeline);
+//   kJoin: the searches and one constructed start (apiary/construct.hpp) beside them;
+//   kOnly: `starts` constructed starts, no search; the searches run (as kOff) only if no
+//          constructed start passes its certificate.
+enum class ConstructMode { kOff, kJoin, kOnly };
+// --construct auto: kOnly above this many UAVs (measured: the global search's 100,000
+// evaluations never came near a feasible plan for 20 UAVs, docs/results.md), kOff up to it.
+constexpr int kConstructAbove = 10;
+// A constructed start is built at dt_p = least dt_p x the first factor; if its refinement
+// cannot repair it (the pairs need more room), it is rebuilt with the next.
+constexpr double kConstructDtFactors[] = {1.5, 2.0, 3.0};
 
 // The plan pipeline: `starts` global searches, each with an equal share of the budget
 // (budget / starts, evaluations or cycles, at least 1) and its own seed (StartSeed), each
@@ -47,18 +63,22 @@ struct PipelineResult {
   int chosen = 0;     // its index
   std::vector<double> start_T_s;  // every start's certified T
   std::vector<bool> start_passed;
-  int starts_run = 0;  // the starts searched (all of them: a deadline cuts each short)
+  std::vector<bool> start_constructed;  // constructed (after the searched ones), not searched
+  int starts_run = 0;   // the starts searched (all of them: a deadline cuts each short)
+  int constructed = 0;  // the constructed starts
 };
 PipelineResult PlanWithStarts(
     const FormationProblem& problem, const std::string& optimizer,
     const OptimizerSettings& settings, BatchEvaluator& evaluator, const Budget& budget,
     std::uint64_t seed, int starts, bool refine, int threads, const ProgressFn& progress = {},
-    std::optional<std::chrono::steady_clock::time_point> refine_stop_at = {});
+    std::optional<std::chrono::steady_clock::time_point> refine_stop_at = {},
+    ConstructMode construct = ConstructMode::kOff);
 // The seed of start k (k = 0: `seed` itself, so one start is the plain run).
 std::uint64_t StartSeed(std::uint64_t seed, int k);
 
 nlohmann::json CertificateToJson(const Scenario& s, const Certificate& c);
 nlohmann::json RefineToJson(const RefineResult& r);
+nlohmann::json ConstructToJson(const ConstructResult& c);
 
 // The lines `apiary plan` prints for a finished plan (search, refinement, certificate).
 std::string DescribeFinishedPlan(const Scenario& s, const FinishedPlan& f);

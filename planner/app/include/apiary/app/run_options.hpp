@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "apiary/app/finish_plan.hpp"
 #include "apiary/config.hpp"
 #include "apiary/formation_problem.hpp"
 #include "apiary/optimizer.hpp"
@@ -22,6 +23,9 @@ struct RunOptions {
   int starts = 4;   // global searches, each with budget / starts, each refined (finish_plan.hpp)
   std::string progress = "auto";
   std::string kernel = "auto";  // evaluation kernel: auto, scalar, sse2, avx2, avx512
+  // The constructive start (apiary/construct.hpp): auto, off, join, only (ResolveConstruct).
+  std::string construct = "auto";
+  bool starts_given = false;  // --starts was on the command line
 
   void Register(CLI::App& cmd);
   // The preset with command-line overrides applied; the budget; the optimiser's name.
@@ -30,6 +34,11 @@ struct RunOptions {
   std::string ResolveOptimizer(const OptimizerPreset& p) const;
   int ResolveThreads() const;
   Kernel ResolveKernel() const;
+  // auto: only for swarms of more than kConstructAbove UAVs, off below.
+  ConstructMode ResolveConstruct(int num_uavs) const;
+  // The starts: --starts, or 1 by default when the plan is constructed only (each
+  // constructed start is a full refinement; docs/optimizers.md).
+  int ResolveStarts(ConstructMode mode) const;
 };
 
 // The built-in preset (identical to config/optimizers/apiary.yaml): optimizer `best`, the

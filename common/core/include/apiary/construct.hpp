@@ -1,0 +1,60 @@
+// The constructive start: a plan built without a global search, for swarms too large for
+// one (docs/optimizers.md, "Large swarms").
+//
+// Given the centre UAV m, the UAVs are independent: every UAV's terminal error depends on
+// its own controls and the centre's end point only; only the pair constraints couple
+// them. So: the centre flies its trim (steady flight at its initial speed and flight-path
+// angle, wings level); for one common segment length dt_p, every other UAV is solved alone
+// (3 residuals, its 3 n_p controls: projected, damped minimum-norm Levenberg-Marquardt from
+// its own trim, with its speed and flight-path hinges) to reach its place relative to the
+// centre's end point. dt_p is the least (to a factor) at which every UAV converges,
+// times `dt_factor` for room. The pair constraints are left to the refinement stage
+// (refine.hpp), which repairs the start at its T and then lowers T: Construct is its start.
+// Deterministic: fixed counts, the UAVs solved in any order on any number of threads.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "apiary/scenario.hpp"
+
+namespace apiary {
+
+struct ConstructSettings {
+  double h_max_s = 0.5;          // largest RK4 step of the construction grid (s); RK4 on
+                                 // the speed equation is unstable above ~2 s at 200 m/s
+  double tol_m = 1.0;            // a UAV converged within this of its place (m)
+  int max_iterations = 40;       // LM iterations per UAV solve and homotopy step
+  int homotopy_steps = 8;        // the goal moved from the trim's end point in this many steps
+  double stage_tol_m = 100;      // an intermediate homotopy step converged within this (m)
+  double dt_start_s = 4;         // the least dt_p is searched up from here ...
+  double grow = 1.5;             // ... by this factor to the first success, then
+  int bisections = 4;            // bisected this many times
+  double dt_factor = 1.15;       // the start's dt_p = least dt_p * this
+  double speed_margin_mps = 10;  // hinge v >= v_min + margin
+  double gamma_limit_rad = 1.3;  // hinge |gamma| <= min(limit, gamma_max - 0.01)
+  int threads = 1;               // UAV solves in parallel (the result does not depend on it)
+  // 0: the construction as described. Otherwise its seed perturbs the formation's
+  // placement by up to +-placement_jitter times the rms displacement, per axis (a start of
+  // its own for the refinement; perturbing the controls instead sent long rollouts out of
+  // the model).
+  std::uint64_t seed = 0;
+  double placement_jitter = 0.1;
+};
+
+struct ConstructResult {
+  bool found = false;     // every UAV converged at the returned dt_p
+  Eigen::VectorXd x;      // the decision vector (3 N n_p controls, dt_p); always set (no_dt:
+                          // every UAV on its trim at the largest dt_p)
+  std::string status;     // found, failed_at_margin, no_dt
+  double dt_min_s = 0;    // the least dt_p found at which every UAV converged
+  int tries = 0;          // dt_p values tried
+  int lm_iterations = 0;  // of the solves at the returned dt_p
+  double wall_s = 0;      // informational only
+};
+
+ConstructResult Construct(const Scenario& scenario, const ConstructSettings& settings);
+
+}  // namespace apiary
