@@ -39,8 +39,10 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
   app.add_option("--domain", o.domain, "DDS domain id for the whole swarm")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  app.add_option("--time-scale", o.time_scale, "Simulated seconds per wall second")
+  app.add_option("--time-scale", o.time_scale,
+                 "Simulated seconds per wall second (default above 10 UAVs: 2)")
       ->check(CLI::Range(0.1, 10000.0))
+      ->each([&o](const std::string&) { o.time_scale_given = true; })
       ->capture_default_str();
   app.add_option("--timeout-s", o.timeout_s, "Give up after this many wall seconds")
       ->check(CLI::Range(1.0, 86400.0))
@@ -48,8 +50,9 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
   app.add_option("--logs", o.logs, "Directory for the processes' logs")->capture_default_str();
   app.add_option("--output", o.output, "The planner's plan file")->capture_default_str();
   app.add_option("--security", o.security,
-                 "DDS Security: auto (a fresh deployment for this run, removed after it), off "
-                 "(plain mode, insecure), or a deployment DIR from scripts/apiary-security.sh")
+                 "DDS Security: auto (a fresh deployment for this run, removed after it; plain "
+                 "mode above 10 UAVs, docs/scenarios.md), off (plain mode, insecure), or a "
+                 "deployment DIR from scripts/apiary-security.sh")
       ->capture_default_str();
   app.add_option("--planner-arg", o.planner_args,
                  "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");
@@ -62,13 +65,35 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
   app.add_option("--seed", o.seed, "Seed of the disturbances")->capture_default_str();
   app.add_option("--deadline-s", o.deadline_s,
                  "The planner's deadline: its first plan starts this many wall seconds after "
-                 "the agents' states are in")
+                 "the agents' states are in (default above 10 UAVs: 60, above 30: 150)")
       ->check(CLI::Range(0.05, 3600.0))
+      ->each([&o](const std::string&) { o.deadline_given = true; })
       ->capture_default_str();
   app.add_option("--replan-period-s", o.replan_period_s,
                  "The planner's revisions (simulated s between them; 0: open loop)")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
+}
+
+std::string DemoOptions::FitToSwarm(int num_uavs) {
+  if (num_uavs <= kLargeSwarm) return "";
+  std::string changed;
+  if (!time_scale_given) {
+    time_scale = 2;
+    changed += " time scale 2;";
+  }
+  if (!deadline_given) {
+    deadline_s = num_uavs <= 30 ? 60 : 150;
+    changed += " deadline " + std::to_string(static_cast<int>(deadline_s)) + " s;";
+  }
+  if (security == "auto") {
+    security = "off";
+    changed += " DDS Security off (20 secure agents did not discover each other in 3 min here);";
+  }
+  if (changed.empty()) return "";
+  changed.pop_back();
+  return "demo: " + std::to_string(num_uavs) + " UAVs, above " + std::to_string(kLargeSwarm) +
+         " (docs/scenarios.md):" + changed + "\n";
 }
 
 std::vector<std::string> DemoOutcome::OutOfTolerance() const {
@@ -319,6 +344,8 @@ void Append(std::vector<std::string>& to, const std::vector<std::string>& more) 
 }  // namespace
 
 DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
+  const std::string fitted = o_.FitToSwarm(LoadScenarioFile(o_.scenario_file).num_uavs());
+  if (!fitted.empty()) std::printf("%s", fitted.c_str());
   const std::string& scenario_file = o_.scenario_file;
   const int workers = o_.workers, domain = o_.domain, worker_threads = o_.worker_threads;
   const double time_scale = o_.time_scale, timeout_s = o_.timeout_s;
@@ -353,8 +380,8 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
                 o_.security == "auto" ? "a fresh deployment for this run" : security.dir().c_str());
   } else {
     std::printf(
-        "demo: DDS Security OFF (--security off): plain mode, anyone on the network "
-        "can read and forge samples\n");
+        "demo: DDS Security OFF: plain mode, anyone on the network can read and forge "
+        "samples\n");
   }
   std::fflush(stdout);
   // Our own participant first, so the agents' transient-local reports reach us.

@@ -37,6 +37,15 @@ struct DemoOptions {
   // auto: a fresh deployment (scripts/apiary-security.sh) for this run, removed after it;
   // off: plain mode; else a deployment directory holding one identity per process.
   std::string security = "auto";
+  bool time_scale_given = false, deadline_given = false;  // on the command line
+
+  // Swarms above kLargeSwarm UAVs (docs/scenarios.md, "The demo at scale"), unless the
+  // command line says otherwise: time scale 2 (every agent reads every other's states,
+  // N^2 samples), a deadline of 60 s (150 s above 30 UAVs) for the construction and its
+  // refinement, and --security auto in plain mode: with DDS Security on, 20 agents did
+  // not discover each other in 3 minutes here. Returns what it changed, for the log.
+  static constexpr int kLargeSwarm = 10;
+  std::string FitToSwarm(int num_uavs);
 };
 
 void RegisterDemoOptions(CLI::App& app, DemoOptions& o);

@@ -384,6 +384,7 @@ class Stage {
         return true;
       }
       if (it >= max_iter || lm_total_ >= st_.max_lm_total) return false;
+      if (st_.stop_at && std::chrono::steady_clock::now() >= *st_.stop_at) return false;
       // Fail fast: linear (creeping) convergence is the signature of a fold ahead.
       hist.push_back(cost);
       if (fail_fast && st_.fail_fast_ratio > 0 && it >= st_.fail_fast_after &&

@@ -74,9 +74,10 @@ struct RefineSettings {
   // unit) is below these slacks (fractions of the margins, so the true limits hold).
   double hinge_slack = 0.5;  // fraction of each margin a converged repair may use
   double lm_lambda0 = 1e-6;  // initial damping (relative to max diag of J^T J)
-  // Anytime use (the planner's deadline): the continuation, endgame and polish stop at the
-  // first step after this instant; the result is the best point accepted by then (checked
-  // as always). Only a stage cut by it depends on the machine's speed.
+  // Anytime use (the planner's deadline): every repair (the start's too), the continuation,
+  // the endgame and the polish stop at the first iteration after this instant; the result
+  // is the best point accepted by then (checked as always), or the start. Only a stage cut
+  // by it depends on the machine's speed.
   std::optional<std::chrono::steady_clock::time_point> stop_at;
   // Threads for the UAVs' rollouts (used from 8 UAVs up; the result does not depend on it).
   int threads = 1;
