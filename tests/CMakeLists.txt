@@ -69,3 +69,11 @@ option(APIARY_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
 if(APIARY_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Cross-vendor: a Cyclone DDS 0.10 ground station (tests/interop/cyclone) drives and watches a
+# Fast DDS swarm on loopback, domain 80. Without Cyclone DDS it reports SKIP (exit 77).
+add_subdirectory(interop/cyclone)
+add_test(NAME interop_cyclone
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_test.sh ${CMAKE_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR} 80 "${APIARY_CYCLONE_STATION}")
+set_tests_properties(interop_cyclone PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
