@@ -4,8 +4,11 @@
 # (certificate, private key, signed permissions for that role's topics).
 #
 #   apiary-security.sh create DIR --uavs 1,2,3 [--workers worker1,worker2] [--days 365]
+#                                 [--metadata-protection NONE|SIGN|ENCRYPT]
 #       A new deployment in DIR (which must not exist): CAs, governance, and identities
 #       planner, station, agent<ID> for each UAV, worker-<NAME> for each worker.
+#       --metadata-protection (default NONE) protects every submessage too; a deployment that
+#       a Cyclone DDS ground station joins needs SIGN (docs/ground-station.md).
 #   apiary-security.sh issue DIR ROLE NAME [--days 365]
 #       One more identity (or a rotated one: the old one is replaced) signed by DIR's CAs.
 #       ROLE is planner, station, agent (NAME = the UAV id) or worker (NAME = worker name).
@@ -20,7 +23,11 @@ die() { echo "apiary-security: error: $*" >&2; exit 2; }
 command -v openssl > /dev/null || die "openssl is not installed (scripts/setup.sh installs it)"
 
 days=365
-domain_max=232
+metadata=NONE
+# Domains 0-230: Cyclone DDS 0.10's access control refuses a governance or permissions document
+# naming a domain id above 230 ("Can not parse governance file"), so a wider range would lock
+# a Cyclone ground station out of the deployment (docs/ground-station.md).
+domain_max=230
 
 subject_of() { openssl x509 -noout -subject -nameopt RFC2253 -in "$1" | sed 's/^subject=//'; }
 
@@ -69,6 +76,17 @@ role_rules() {  # role_rules ROLE NAME -> sets PUB and SUB arrays
   esac
 }
 
+# The certificate subject of an identity. The station's carries an OU chosen so that its
+# participant GUID, whose first 48 bits DDS Security derives from the SHA-256 of the subject,
+# is smaller than any other identity's (prefix 8000010f8c4b;
+# tests/interop/cyclone/guid_prefix.py prints it): the smaller GUID begins the PKI-DH
+# handshake, and a Cyclone DDS 0.10 station completes it only as the initiator (it cannot
+# decode the DH+MODP-2048 public key Fast DDS 2.9 sends when Fast DDS begins,
+# docs/ground-station.md). The CN is what Apiary's processes read.
+subject_for() {  # subject_for IDENTITY
+  if [ "$1" = station ]; then echo "/O=Apiary/OU=ground-175079/CN=station"; else echo "/O=Apiary/CN=$1"; fi
+}
+
 identity_name() {  # identity_name ROLE NAME
   case "$1" in
     planner | station) echo "$1" ;;
@@ -88,7 +106,7 @@ issue() {  # issue DIR ROLE NAME
   tmp=$(mktemp -d "$dir/.issue.XXXXXX")
   openssl ecparam -name prime256v1 -genkey -noout -out "$tmp/key.pem" 2> /dev/null
   chmod 600 "$tmp/key.pem"
-  openssl req -new -sha256 -key "$tmp/key.pem" -out "$tmp/req.csr" -subj "/O=Apiary/CN=$id" 2> /dev/null
+  openssl req -new -sha256 -key "$tmp/key.pem" -out "$tmp/req.csr" -subj "$(subject_for "$id")" 2> /dev/null
   openssl x509 -req -sha256 -days "$days" -in "$tmp/req.csr" -CA "$ca/identity_ca_cert.pem" \
     -CAkey "$ca/identity_ca_key.pem" -CAcreateserial -out "$tmp/cert.pem" 2> /dev/null
   rm -f "$tmp/req.csr"
@@ -120,8 +138,8 @@ issue() {  # issue DIR ROLE NAME
 
 write_governance() {  # write_governance DIR
   # Every participant must authenticate; every topic is access-controlled, and its data,
-  # discovery and liveliness are encrypted (AES-GCM). The RTPS header and submessage
-  # metadata are not protected separately (the payloads are).
+  # discovery and liveliness are encrypted (AES-GCM). The RTPS header is not protected
+  # separately; the submessage metadata only with --metadata-protection SIGN or ENCRYPT.
   cat > "$1/governance.xml" << EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <dds>
@@ -140,7 +158,7 @@ write_governance() {  # write_governance DIR
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>NONE</metadata_protection_kind>
+          <metadata_protection_kind>$metadata</metadata_protection_kind>
           <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
@@ -164,11 +182,16 @@ case "$cmd" in
         --uavs) uavs=${2:-}; shift 2 ;;
         --workers) workers=${2:-}; shift 2 ;;
         --days) days=${2:-}; shift 2 ;;
+        --metadata-protection) metadata=${2:-}; shift 2 ;;
         *) die "create: unknown option '$1'" ;;
       esac
     done
     [[ "$days" =~ ^[0-9]+$ ]] && [ "$days" -ge 1 ] || die "--days = '$days': must be an integer >= 1"
     [ -n "$uavs" ] || die "create: --uavs is required (comma-separated UAV ids)"
+    case "$metadata" in
+      NONE | SIGN | ENCRYPT) ;;
+      *) die "--metadata-protection = '$metadata': must be NONE, SIGN or ENCRYPT" ;;
+    esac
     [ ! -e "$dir" ] || die "DIR = '$dir': exists; a new deployment needs a new directory"
     mkdir -p "$dir/ca"
     chmod 700 "$dir/ca"

@@ -71,9 +71,15 @@ if(APIARY_FUZZ)
 endif()
 
 # Cross-vendor: a Cyclone DDS 0.10 ground station (tests/interop/cyclone) drives and watches a
-# Fast DDS swarm on loopback, domain 80. Without Cyclone DDS it reports SKIP (exit 77).
+# Fast DDS swarm on loopback, domain 80 (both cases; RUN_SERIAL keeps them apart). Without
+# Cyclone DDS they report SKIP (exit 77).
 add_subdirectory(interop/cyclone)
 add_test(NAME interop_cyclone
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_test.sh ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR} 80 "${APIARY_CYCLONE_STATION}")
 set_tests_properties(interop_cyclone PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# The same with DDS Security on every side (a deployment with signed submessages).
+add_test(NAME interop_cyclone_secure
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_test.sh ${CMAKE_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR} 80 "${APIARY_CYCLONE_STATION}" secure)
+set_tests_properties(interop_cyclone_secure PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

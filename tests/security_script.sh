@@ -27,6 +27,13 @@ for id in planner station agent1 agent2 worker-w1; do
   grep -qF "<subject_name>$subject</subject_name>" "$tmp/permissions.xml" \
     || fail "$id: the grant does not name '$subject'"
 done
+# The station's GUID is the smallest: it begins every handshake (a Cyclone DDS station must,
+# docs/ground-station.md).
+first=$(python3 "$src/tests/interop/cyclone/guid_prefix.py" "$dep"/*/cert.pem | sort | head -n 1)
+case "$first" in *"/station/cert.pem") ;; *) fail "the station's GUID is not the smallest: $first" ;; esac
+grep -q "<metadata_protection_kind>NONE<" "$dep/governance.xml" || fail "default metadata protection is not NONE"
+"$pki" create "$tmp/signed" --uavs 1 --metadata-protection SIGN > /dev/null
+grep -q "<metadata_protection_kind>SIGN<" "$tmp/signed/governance.xml" || fail "--metadata-protection SIGN"
 # An agent may publish only its own UAV's topics.
 openssl smime -verify -in "$dep/agent2/permissions.p7s" -CAfile "$dep/agent2/permissions_ca.pem" -text \
   -out "$tmp/a2.xml" 2> /dev/null
@@ -52,4 +59,6 @@ expect_error "ROLE = 'pilot': must be planner, station, agent or worker" "$pki" 
 expect_error "agent NAME = 'x1': must be the UAV id (digits)" "$pki" issue "$dep" agent x1
 expect_error "is not an Apiary security deployment" "$pki" issue "$tmp" worker w9
 expect_error "--uavs is required" "$pki" create "$tmp/new"
+expect_error "--metadata-protection = 'sign': must be NONE, SIGN or ENCRYPT" "$pki" create "$tmp/new" --uavs 1 \
+  --metadata-protection sign
 echo "security script: ok"

@@ -378,11 +378,21 @@ class Station {
       if (idle && matched.current_count > 0) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    if (!idle)
-      throw Error(
-          "no idle (serving) planner status on rt/apiary/planner/status within --timeout-s");
-    if (matched.current_count == 0)
-      throw Error("no planner's reader matched rt/apiary/formation/request within --timeout-s");
+    if (!idle || matched.current_count == 0) {
+      // What did arrive says which direction failed (discovery, matching or security).
+      unsigned long long states = 0;
+      for (const auto& [id, u] : uav_) states += u.states;
+      const std::string seen = " (read so far: " + std::to_string(statuses_.size()) +
+                               " statuses, " + std::to_string(states) + " UAV states; " +
+                               std::to_string(matched.current_count) + " request readers matched)";
+      if (!idle) {
+        throw Error("no idle (serving) planner status on rt/apiary/planner/status within " +
+                    Num(o_.timeout_s) + " s: is a planner with --serve running on domain " +
+                    std::to_string(o_.domain) + "?" + seen);
+      }
+      throw Error("no planner's reader matched rt/apiary/formation/request within " +
+                  Num(o_.timeout_s) + " s" + seen);
+    }
     before_ = idle->job_id;
     std::printf(
         "cyclone-station: planner serving (status job %u: %s); %u request reader(s) matched\n",
