@@ -42,11 +42,27 @@ add_executable(apiary-demo apiary-demo/main.cpp)
 target_link_libraries(apiary-demo PRIVATE apiary_demo_role CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary-demo PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
-add_library(apiary_station_role apiary-station/station.cpp)
+# The live view's page is compiled into the binary (cmake/embed_text.cmake): no file to
+# install, no external resource.
+find_package(Boost 1.74 REQUIRED)
+set(APIARY_LIVE_PAGE ${CMAKE_CURRENT_SOURCE_DIR}/apiary-station/web/live.html)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/live_page.cpp
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${APIARY_LIVE_PAGE} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/live_page.cpp
+          -DNAMESPACE=apiary::service -DFUNCTION=LivePage -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${APIARY_LIVE_PAGE} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the live view's page"
+  VERBATIM)
+add_library(apiary_station_role apiary-station/station.cpp apiary-station/sample_json.cpp
+            apiary-station/tap.cpp apiary-station/recorder.cpp apiary-station/live_server.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/live_page.cpp)
 target_include_directories(apiary_station_role PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apiary-station)
-target_link_libraries(apiary_station_role PUBLIC apiary_dds PRIVATE apiary_warnings)
+target_link_libraries(apiary_station_role PUBLIC apiary_dds nlohmann_json::nlohmann_json
+                      PRIVATE Boost::headers Threads::Threads apiary_warnings)
 add_executable(apiary-station apiary-station/main.cpp)
-target_link_libraries(apiary-station PRIVATE apiary_station_role apiary_process CLI11::CLI11 apiary_warnings)
+target_link_libraries(apiary-station PRIVATE apiary_station_role apiary_yaml apiary_process CLI11::CLI11
+                      apiary_warnings)
+target_compile_definitions(apiary-station PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(apiary-farm-bench apiary-farm-bench/main.cpp)
 target_link_libraries(apiary-farm-bench PRIVATE apiary_dds apiary_app apiary_process CLI11::CLI11 apiary_warnings)

@@ -69,3 +69,10 @@ option(APIARY_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
 if(APIARY_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The ground station's recording and live view against a demo swarm (loopback, own domain).
+# station_serve drives a headless Chromium (Debian's chromium) inside a fresh network
+# namespace when it can make one.
+add_test(NAME station_record
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/station/station_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} record 82)
+set_tests_properties(station_record PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
