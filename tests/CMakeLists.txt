@@ -76,3 +76,6 @@ endif()
 add_test(NAME station_record
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/station/station_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} record 82)
 set_tests_properties(station_record PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+add_test(NAME station_serve
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/station/station_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} serve 81)
+set_tests_properties(station_serve PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

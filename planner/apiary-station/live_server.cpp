@@ -109,10 +109,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void Send(const Message& m) {
     if (closed_) return;
-    // A message is always taken into an empty queue (the snapshot may be large).
-    if (!queue_.empty() && queued_ + m->size() > hub_.queue_bytes()) {
+    // The limit holds for what waits behind the message being written (the first, a
+    // snapshot, may be larger than the limit itself).
+    const std::size_t waiting = queue_.empty() ? 0 : queued_ - queue_.front()->size();
+    if (!queue_.empty() && waiting + m->size() > hub_.queue_bytes()) {
       log::Warning("live view: dropped a client that does not keep up (" +
-                   std::to_string((queued_ + m->size()) / 1024) + " KB unsent, limit " +
+                   std::to_string((waiting + m->size()) / 1024) + " KB waiting, limit " +
                    std::to_string(hub_.queue_bytes() / 1024) + " KB)");
       Close();
       return;
@@ -122,6 +124,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (queue_.size() == 1) Write();
   }
 
+  void Leave(const char* when, const beast::error_code& ec) {
+    if (!closed_ && ec != websocket::error::closed) {
+      log::Info(std::string("live view: a client left (") + when + ": " + ec.message() + ")");
+    }
+    Close();
+  }
   void Close() {
     if (closed_) return;
     closed_ = true;
@@ -133,7 +141,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
  private:
   void OnAccept(beast::error_code ec) {
-    if (ec) return Close();
+    if (ec) return Leave("the WebSocket handshake failed", ec);
     hub_.Join(shared_from_this());
     Read();
   }
@@ -141,7 +149,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     ws_.async_read(in_, beast::bind_front_handler(&WsSession::OnRead, shared_from_this()));
   }
   void OnRead(beast::error_code ec, std::size_t) {
-    if (ec) return Close();   // closed, garbage, too large, or silent past the idle timeout
+    // Closed, garbage, too large, or silent past the idle timeout.
+    if (ec) return Leave("reading", ec);
     in_.consume(in_.size());  // the page sends nothing we use
     Read();
   }
@@ -151,7 +160,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                     beast::bind_front_handler(&WsSession::OnWrite, shared_from_this()));
   }
   void OnWrite(beast::error_code ec, std::size_t) {
-    if (ec) return Close();
+    if (ec) return Leave("writing", ec);
     queued_ -= queue_.front()->size();
     queue_.pop_front();
     if (!queue_.empty() && !closed_) Write();

@@ -5,6 +5,14 @@
 # Bounded in time; stops everything it started (trap), keeps the logs with KEEP_TMP=1.
 set -euo pipefail
 bin=$1; src=$2; case=$3; domain=$4
+# serve, as root: the whole case runs in a fresh network namespace with only lo up, so that
+# nothing it starts (Chromium above all) can reach another host. Elsewhere Chromium's own
+# flags below keep it off the network.
+if [ "$case" = serve ] && [ -z "${APIARY_STATION_NETNS:-}" ] && [ "$(id -u)" = 0 ] \
+   && unshare -n true 2> /dev/null; then
+  exec unshare -n -- env APIARY_STATION_NETNS=1 bash -c 'ip link set lo up && exec "$0" "$@"' \
+    "$0" "$@"
+fi
 py=/usr/bin/python3  # Debian's, with python3-matplotlib
 tmp=$(mktemp -d)
 pids=()
@@ -96,6 +104,95 @@ for name in ("trajectories", "distances", "controls", "planner"):
     assert colours > 50, (p, colours)
     print(f"{name}.png: {os.path.getsize(p)} bytes, {colours} colours")
 EOF
+    ;;
+  serve)
+    if [ -n "${APIARY_STATION_NETNS:-}" ]; then
+      echo "in a network namespace of its own, links: $(ip -o link | awk -F': ' '{print $2}' | tr '\n' ' ')"
+    else
+      echo "no network namespace (not root, or unshare refused): Chromium's flags keep it off the network"
+    fi
+    command -v chromium > /dev/null || fail "chromium is not installed (scripts/debian-packages.txt)"
+    "$bin/apiary-station" --domain "$domain" serve --port 0 --client-queue-kb 64 \
+      > "$tmp/serve.out" 2> "$tmp/serve.log" &
+    server=$!; pids+=($server)
+    wait_for "$tmp/serve.out" "live view on" 10
+    url=$(grep -o "http://127.0.0.1:[0-9]*/" "$tmp/serve.out")
+    port=$(echo "$url" | grep -o "[0-9]*/$" | tr -d /)
+    echo "serving $url"
+    # The demo; the browser comes once the swarm flies (the planning is over by then).
+    ( timeout 200 "$bin/apiary-demo" --domain "$domain" --security off --logs "$tmp/demo-logs" \
+        --output "$tmp/plan.json" --planner-arg=--evals=20000 --planner-arg=--starts=1 \
+        --deadline-s 15 --timeout-s 150 > "$tmp/demo.log" 2>&1; echo $? > "$tmp/demo.rc" ) &
+    demo_job=$!; pids+=($demo_job)
+    # Misbehaving clients meanwhile (tests/station/bad_clients.py).
+    "$py" "$src/tests/station/bad_clients.py" "$port" > "$tmp/clients.log" 2>&1 &
+    clients=$!; pids+=($clients)
+    wait_for "$tmp/demo-logs/agent1.log" "flying plan" 150
+    wait_for "$tmp/clients.log" "ws-garbage" 60
+    wait_for "$tmp/serve.log" "dropped a client that does not keep up" 90
+    kill "$clients" 2> /dev/null || true
+    cat "$tmp/clients.log"
+    grep "dropped a client" "$tmp/serve.log"
+    [ "$(grep -c "closed after" "$tmp/clients.log")" = 3 ] || fail "a misbehaving client was not cut off"
+    grep -q "connect-close: ok" "$tmp/clients.log" || fail "connect-close"
+    kill -0 "$server" 2> /dev/null || fail "the server died"
+    # Chromium off the network: no background services, and every host name but 127.0.0.1
+    # unresolvable.
+    chrome=(chromium --headless --no-sandbox --disable-gpu --user-data-dir="$tmp/chrome"
+            --no-first-run --no-default-browser-check --disable-background-networking
+            --disable-component-update --disable-sync --disable-default-apps --disable-extensions
+            --disable-client-side-phishing-detection --disable-domain-reliability --no-pings
+            --disable-breakpad --metrics-recording-only
+            --disable-features=Translate,MediaRouter,OptimizationHints,AutofillServerCommunication
+            "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1" --virtual-time-budget=8000)
+    # The DOM is dumped when the virtual-time budget is spent, which can come before the
+    # snapshot's bytes have arrived in real time: up to 3 tries.
+    text() { grep -o "id=\"$1\">[^<]*" "$tmp/dom.html" | sed 's/.*>//'; }
+    for try in 1 2 3; do
+      HOME=$tmp timeout 90 "${chrome[@]}" --dump-dom "$url" > "$tmp/dom.html" 2> "$tmp/chrome.log" \
+        || fail "chromium --dump-dom exited with $?"
+      uavs=$(text uav-count); phase=$(text phase); link=$(text connection)
+      echo "the page says (try $try): UAVs $uavs, phase $phase, link $link"
+      [ "$uavs" = 5 ] && break
+    done
+    [ "$uavs" = 5 ] || fail "the page shows $uavs UAVs, not 5"
+    case "$phase" in
+      waiting-for-states | optimising | done | revised | complete) ;;
+      *) fail "the page shows phase '$phase'" ;;
+    esac
+    [ "$link" = live ] || fail "the page's WebSocket is '$link'"
+    # Not blank: the UAVs' colours (the page's first five) must show, each in many pixels.
+    for try in 1 2 3; do
+      HOME=$tmp timeout 90 "${chrome[@]}" --window-size=1220,740 --hide-scrollbars \
+        --screenshot="$tmp/shot.png" "$url" > /dev/null 2>> "$tmp/chrome.log" \
+        || fail "chromium --screenshot exited with $?"
+      if "$py" - "$tmp/shot.png" <<'EOF'; then break; fi
+import os, sys
+import matplotlib.image as mpimg
+import numpy as np
+img = (mpimg.imread(sys.argv[1])[..., :3] * 255).astype(np.int32)
+colours = len(np.unique(img.reshape(-1, 3), axis=0))
+uavs = ["1f77b4", "ff7f0e", "2ca02c", "d62728", "9467bd"]
+shown = [int((np.abs(img - [int(c[i:i + 2], 16) for i in (0, 2, 4)]).sum(axis=2) < 40).sum())
+         for c in uavs]
+print(f"screenshot: {img.shape[1]} x {img.shape[0]} px, {os.path.getsize(sys.argv[1])} bytes, "
+      f"{colours} colours, pixels of the UAVs' colours {shown}")
+sys.exit(0 if colours > 20 and min(shown) > 100 else 1)
+EOF
+      [ "$try" = 3 ] && fail "the screenshot shows no swarm"
+    done
+    if [ -n "${APIARY_SCREENSHOT:-}" ]; then cp "$tmp/shot.png" "$APIARY_SCREENSHOT"; fi
+    # Still serving after all that: the page and the health check.
+    get() { "$py" -c 'import sys, urllib.request; sys.stdout.write(urllib.request.urlopen(sys.argv[1], timeout=10).read().decode())' "$1"; }
+    get "$url" > "$tmp/page.html" || fail "the page no longer loads"
+    grep -q 'id="uav-count"' "$tmp/page.html" || fail "the page no longer loads"
+    get "${url}healthz" > /dev/null || fail "no health check"
+    wait "$demo_job" || true
+    [ "$(cat "$tmp/demo.rc")" = 0 ] || fail "demo exited with $(cat "$tmp/demo.rc")"
+    kill -INT "$server"
+    for _ in $(seq 1 100); do kill -0 "$server" 2>/dev/null || break; sleep 0.05; done
+    wait "$server" || fail "the server exited with $? after SIGINT"
+    grep "served" "$tmp/serve.log"
     ;;
   *)
     echo "unknown case $case"; exit 2 ;;
