@@ -19,7 +19,7 @@ target_compile_definitions(dds_unit_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_S
 gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The service roles, driven without a network.
-add_executable(role_tests test_roles.cpp)
+add_executable(role_tests test_roles.cpp test_station.cpp)
 target_link_libraries(role_tests PRIVATE apiary_worker_role apiary_planner_role apiary_demo_role
                       apiary_station_role apiary_yaml GTest::gtest_main apiary_warnings)
 target_compile_definitions(role_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
