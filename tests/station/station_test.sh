@@ -26,11 +26,16 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "FAIL ($case): $*"; for f in "$tmp"/*.log "$tmp"/demo-logs/planner.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 20 "$f"; }; done; exit 1; }
 
-# The demo, small and plain (the station needs no credentials of the demo's own deployment).
-demo() {
+# The demo, small and plain (the station needs no credentials of the demo's own deployment),
+# in the background: start_demo DEADLINE_S, then finish_demo.
+start_demo() {
   timeout 200 "$bin/apiary-demo" --domain "$domain" --security off --logs "$tmp/demo-logs" \
     --output "$tmp/plan.json" --planner-arg=--evals=20000 --planner-arg=--starts=1 \
-    --deadline-s 8 --timeout-s 150 > "$tmp/demo.log" 2>&1 || fail "demo exited with $?"
+    --deadline-s "$1" --timeout-s 150 > "$tmp/demo.log" 2>&1 &
+  demo_pid=$!; pids+=($demo_pid)
+}
+finish_demo() {
+  wait "$demo_pid" || fail "demo exited with $?"
   grep -q "demo: OK" "$tmp/demo.log" || fail "demo not OK"
 }
 wait_for() {  # wait_for FILE PATTERN SECONDS
@@ -43,11 +48,13 @@ case $case in
     "$bin/apiary-station" --domain "$domain" record "$tmp/rec.jsonl" > "$tmp/station.log" 2>&1 &
     station=$!; pids+=($station)
     wait_for "$tmp/station.log" "recording" 10
+    start_demo 8
     # NaN states of UAV 2 from an intruder while the swarm plans: flagged, never fatal.
-    ( sleep 3; timeout 20 "$bin/apiary-inject" --domain "$domain" --uav 2 --worker worker1 \
-        --seconds 4 > "$tmp/inject.log" 2>&1 ) &
+    sleep 3
+    timeout 20 "$bin/apiary-inject" --domain "$domain" --uav 2 --worker worker1 --seconds 4 \
+      > "$tmp/inject.log" 2>&1 &
     pids+=($!)
-    demo
+    finish_demo
     kill -INT "$station"
     for _ in $(seq 1 100); do kill -0 "$station" 2>/dev/null || break; sleep 0.05; done
     wait "$station" || fail "the recorder exited with $? after SIGINT"
@@ -120,10 +127,7 @@ EOF
     port=$(echo "$url" | grep -o "[0-9]*/$" | tr -d /)
     echo "serving $url"
     # The demo; the browser comes once the swarm flies (the planning is over by then).
-    ( timeout 200 "$bin/apiary-demo" --domain "$domain" --security off --logs "$tmp/demo-logs" \
-        --output "$tmp/plan.json" --planner-arg=--evals=20000 --planner-arg=--starts=1 \
-        --deadline-s 15 --timeout-s 150 > "$tmp/demo.log" 2>&1; echo $? > "$tmp/demo.rc" ) &
-    demo_job=$!; pids+=($demo_job)
+    start_demo 15
     # Misbehaving clients meanwhile (tests/station/bad_clients.py).
     "$py" "$src/tests/station/bad_clients.py" "$port" > "$tmp/clients.log" 2>&1 &
     clients=$!; pids+=($clients)
@@ -187,8 +191,7 @@ EOF
     get "$url" > "$tmp/page.html" || fail "the page no longer loads"
     grep -q 'id="uav-count"' "$tmp/page.html" || fail "the page no longer loads"
     get "${url}healthz" > /dev/null || fail "no health check"
-    wait "$demo_job" || true
-    [ "$(cat "$tmp/demo.rc")" = 0 ] || fail "demo exited with $(cat "$tmp/demo.rc")"
+    finish_demo
     kill -INT "$server"
     for _ in $(seq 1 100); do kill -0 "$server" 2>/dev/null || break; sleep 0.05; done
     wait "$server" || fail "the server exited with $? after SIGINT"
