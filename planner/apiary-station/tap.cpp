@@ -23,6 +23,9 @@ std::int64_t UnixNowNs() {
 namespace {
 
 constexpr std::size_t kTrackPoints = 400;  // a planned track's points at most
+// Topics a sample can make the tap open: at most this many UAVs and workers, so that a
+// forged status naming a million UAVs cannot make it create three million readers.
+constexpr std::size_t kMaxUavs = 256, kMaxWorkers = 64;
 
 // Takes every valid sample of one reader and queues it as a record on the tap.
 template <class T>
@@ -114,7 +117,16 @@ void DomainTap::Subscribe(const std::string& topic, const char* profile) {
 }
 
 void DomainTap::AddUav(int id) {
-  if (id < 1 || !uav_set_.insert(id).second) return;
+  if (id < 1 || uav_set_.count(id)) return;
+  if (uav_set_.size() >= kMaxUavs) {
+    if (!uav_cap_noted_)
+      Note("not reading UAV " + std::to_string(id) + " nor any further one: already " +
+               std::to_string(kMaxUavs) + " UAVs",
+           nullptr);
+    uav_cap_noted_ = true;
+    return;
+  }
+  uav_set_.insert(id);
   Subscribe<msg::UavState_PubSubType, msg::UavState_>(StateTopic(id), kStateReader);
   Subscribe<msg::ControlPlan_PubSubType, msg::ControlPlan_>(PlanTopic(id), kLatchedReader);
   Subscribe<msg::AgentReport_PubSubType, msg::AgentReport_>(ReportTopic(id), kReportReader);
@@ -195,10 +207,13 @@ std::size_t DomainTap::Drain(const Sink& sink) {
       } else if (type == "ControlPlan_") {
         Derive(r, sink);
       } else if (type == "PlannerStatus_") {
-        for (const Json& id : s["uav_ids"]) AddUav(id.get<int>());
+        for (const Json& id : s["uav_ids"]) {
+          const auto v = id.get<std::int64_t>();
+          if (v >= 1 && v <= 1000000) AddUav(static_cast<int>(v));
+        }
       } else if (type == "WorkerAnnounce_" && o_.farm) {
         const std::string w = s["worker"].get<std::string>();
-        if (workers_.insert(w).second) {
+        if (workers_.size() < kMaxWorkers && IsValidWorkerName(w) && workers_.insert(w).second) {
           Subscribe<msg::EvalBatch_PubSubType, msg::EvalBatch_>(BatchTopic(w), kWorkReader);
         }
       }

@@ -2,11 +2,11 @@
 //
 // It reads every Apiary topic - the planner's status, the formation requests, the workers'
 // announcements and problem, and per UAV its state, plan and report (for the UAV ids given,
-// and for any more a planner status names) - and hands each sample to a sink as one JSON
-// record with its receive time (UNIX ns): {"record": "sample", "t_recv_ns", "topic", "type",
-// "sample", "flags"?}. A sample that is not valid (NaN, a sequence of the wrong size, an
-// enumeration out of range) is passed on with "flags" naming what is wrong, never dropped and
-// never fatal. With a scenario, each plan also gives a "planned_track" record: the plan flown
+// and for any more a planner status names, up to 256 UAVs) - and hands each sample to a
+// sink as one JSON record with its receive time (UNIX ns): {"record": "sample", "t_recv_ns",
+// "topic", "type", "sample", "flags"?}. A sample that is not valid (NaN, a sequence of the wrong
+// size, an enumeration out of range) is passed on with "flags" naming what is wrong, never dropped
+// and never fatal. With a scenario, each plan also gives a "planned_track" record: the plan flown
 // in the nominal model, on the accuracy reference's grid (apiary::UavFlight, as the agents
 // fly it undisturbed), from the latest state of its UAV; positions in m, times in simulated
 // s. The DDS threads only convert and queue (bounded: the oldest are dropped and counted);
@@ -90,6 +90,7 @@ class DomainTap {
   std::vector<std::string> topics_;
   std::set<int> uav_set_;
   std::set<std::string> workers_;
+  bool uav_cap_noted_ = false;
   std::deque<Json> notes_;  // notes made outside Drain
 
   mutable std::mutex mutex_;
