@@ -1,4 +1,4 @@
-// apiary-station: a minimal ground station (role: station.hpp).
+// apiary-station: a ground station (roles: station.hpp, recorder.hpp, live_server.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <new>

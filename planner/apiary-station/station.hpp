@@ -1,7 +1,8 @@
 // The ground-station role: `Watch` prints the planner's status and every agent's reports;
 // `Request` sends a formation request and waits for the planner's answer. Both use only the
 // public topics and types (docs/dds.md), as any DDS tool could. The formatting of what it
-// prints needs no network (FormatStatus, FormatReport: unit-tested).
+// prints needs no network (FormatStatus, FormatReport: unit-tested). Recording and the live
+// view are built on the domain tap (tap.hpp): recorder.hpp, live_server.hpp.
 #pragma once
 
 #include <atomic>
