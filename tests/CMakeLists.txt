@@ -19,7 +19,7 @@ target_compile_definitions(dds_unit_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_S
 gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The service roles, driven without a network.
-add_executable(role_tests test_roles.cpp)
+add_executable(role_tests test_roles.cpp test_station.cpp)
 target_link_libraries(role_tests PRIVATE apiary_worker_role apiary_planner_role apiary_demo_role
                       apiary_station_role apiary_yaml GTest::gtest_main apiary_warnings)
 target_compile_definitions(role_tests PRIVATE APIARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -88,3 +88,12 @@ add_test(NAME interop_cyclone_secure
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_test.sh ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR} 80 "${APIARY_CYCLONE_STATION}" secure)
 set_tests_properties(interop_cyclone_secure PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# The ground station's recording and live view against a demo swarm (loopback, own domain).
+# station_serve drives a headless Chromium (Debian's chromium) inside a fresh network
+# namespace when it can make one.
+add_test(NAME station_record
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/station/station_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} record 82)
+set_tests_properties(station_record PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+add_test(NAME station_serve
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/station/station_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} serve 81)
+set_tests_properties(station_serve PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
