@@ -6,6 +6,7 @@
 #include "apiary/dds/cli.hpp"
 #include "apiary/log.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -138,9 +139,20 @@ class Agent::Impl {
         report_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(3, 0));
         return 0;
       }
-      std::this_thread::sleep_for(1ms);
+      SleepUntilDue();
     }
     return 0;
+  }
+
+  // Sleeps until the next state sample is due (to be integrated, or published after its
+  // delay), at least 1 ms and at most 5 ms (plans, reports and liveness are served at
+  // least that often). A fixed 1 ms sleep woke every agent 1000 times a second, which is
+  // what loaded 2 cores at 50 agents (docs/scenarios.md).
+  void SleepUntilDue() {
+    double due = next_sample_;
+    if (!delayed_.empty()) due = std::min(due, delayed_.front().first);
+    const double wall_s = (due - o_.clock.Now()) / o_.clock.time_scale;
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::clamp(wall_s, 1e-3, 5e-3)));
   }
 
  private:
@@ -460,6 +472,12 @@ void RegisterAgentOptions(CLI::App& app, AgentOptions& o) {
   app.add_option("--max-wall-s", o.max_wall_s,
                  "Exit with status 2 after this many wall seconds (0: never)")
       ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--nice", o.nice,
+                 "Lower this process's CPU priority by this much before it starts (a "
+                 "simulated UAV yields to the planner on a shared host; apiary-demo above 10 "
+                 "UAVs)")
+      ->check(CLI::Range(0, 19))
       ->capture_default_str();
 }
 

@@ -38,6 +38,7 @@ struct AgentOptions {
   std::string truth_log;  // CSV of the true state at every integration step ("": none)
   bool exit_after_arrival = false;
   double max_wall_s = 0;  // 0: run until stopped
+  int nice = 0;           // CPU priority decrease, applied in main before any thread
   // The planner this agent flies for: its participant name, and with security on its
   // certificate's CN. Plans from any other participant are refused and reported.
   std::string planner = "planner";

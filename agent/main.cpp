@@ -1,4 +1,6 @@
 // apiary-agent: one simulated UAV that flies Apiary plans over DDS (role: agent.hpp).
+#include <sys/resource.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <new>
@@ -15,6 +17,10 @@ int main(int argc, char** argv) {
   AgentOptions o;
   RegisterAgentOptions(app, o);
   CLI11_PARSE(app, argc, argv);
+  // Before the DDS participant exists, so that every thread it starts inherits it.
+  if (o.nice > 0 && setpriority(PRIO_PROCESS, 0, o.nice) != 0) {
+    std::perror("apiary-agent: warning: --nice");
+  }
   try {
     LogToStderr("agent " + std::to_string(o.uav));
     InstallStopHandlers();

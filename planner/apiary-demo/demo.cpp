@@ -86,6 +86,31 @@ std::string DemoOptions::FitToSwarm(int num_uavs) {
     deadline_s = num_uavs <= 30 ? 60 : 150;
     changed += " deadline " + std::to_string(static_cast<int>(deadline_s)) + " s;";
   }
+  const bool has_timeout =
+      std::any_of(planner_args.begin(), planner_args.end(),
+                  [](const std::string& a) { return a.rfind("--state-timeout-s", 0) == 0; });
+  if (!has_timeout) {
+    // Discovery of N^2 state readers: 10 s was too short for 50 agents here.
+    const int t = num_uavs <= 30 ? 60 : 180;
+    planner_args.insert(planner_args.begin(), "--state-timeout-s=" + std::to_string(t));
+    changed += " the planner waits up to " + std::to_string(t) + " s for the states;";
+  }
+  const bool has_rate = std::any_of(agent_args.begin(), agent_args.end(), [](const std::string& a) {
+    return a.rfind("--rate-hz", 0) == 0;
+  });
+  if (!has_rate) {
+    // N^2 state samples: 10 per simulated second each loaded 2 cores past use at 50 UAVs.
+    const int hz = std::max(1, 100 / num_uavs);
+    agent_args.insert(agent_args.begin(), "--rate-hz=" + std::to_string(hz));
+    changed += " agents publish " + std::to_string(hz) + " states per simulated s;";
+  }
+  const bool has_nice = std::any_of(agent_args.begin(), agent_args.end(),
+                                    [](const std::string& a) { return a.rfind("--nice", 0) == 0; });
+  if (!has_nice) {
+    // The agents stand for other machines: on this one they yield to the planner.
+    agent_args.insert(agent_args.begin(), "--nice=10");
+    changed += " agents at nice 10;";
+  }
   if (security == "auto") {
     security = "off";
     changed += " DDS Security off (20 secure agents did not discover each other in 3 min here);";

@@ -104,7 +104,9 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
         run.wall_s = c.wall_s;
         FinishedPlan f = FinishPlan(problem, run, refine, refine_stop_at, threads);
         f.construct = c;
-        if (f.certificate.passed() || !c.found || !refine || a + 1 == attempts) {
+        const bool out_of_time =
+            refine_stop_at && std::chrono::steady_clock::now() >= *refine_stop_at;
+        if (f.certificate.passed() || !c.found || !refine || out_of_time || a + 1 == attempts) {
           built.push_back(std::move(run));
           built_done.push_back(std::move(f));
           break;
