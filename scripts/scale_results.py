@@ -41,6 +41,8 @@ def main():
     ap.add_argument("--out", default="out/scale")
     ap.add_argument("--scenario", nargs="*", default=DEFAULT)
     ap.add_argument("--bench-time", type=float, default=1.0)
+    ap.add_argument("--plot-only", action="store_true",
+                    help="redraw OUT/scale.png and the table from an earlier OUT/scale.json")
     a = ap.parse_args()
     if a.seeds < 1:
         sys.exit(f"--seeds = {a.seeds}: must be >= 1")
@@ -51,6 +53,11 @@ def main():
         if not os.path.isfile(f):
             sys.exit(f"--scenario: no file {f}")
 
+    if a.plot_only:
+        with open(os.path.join(a.out, "scale.json")) as f:
+            results = json.load(f)
+        report(a, results)
+        return
     bench_json = os.path.join(a.out, "bench.json")
     subprocess.run([apiary, "bench", "--skip-runs", "--min-time", str(a.bench_time),
                     "--candidates", "256", "--json", bench_json, "--scenario", *files],
@@ -83,21 +90,24 @@ def main():
                   f"{wall:.1f} s", flush=True)
     with open(os.path.join(a.out, "scale.json"), "w") as f:
         json.dump(results, f, indent=1)
+    report(a, results)
 
+
+def report(a, results):
+    """The table, and the plot with the fitted growth."""
+    bench = results["bench"]
     # The table.
     print("\n| scenario | N | passed | T median (min..max) s | worst error m | wall median (max) s |")
     print("|---|---|---|---|---|---|")
     by = {}
     for r in results["runs"]:
         by.setdefault(r["scenario"], []).append(r)
-    walls = {}
-    for name in a.scenario:
+    for name in by:
         rs = by[name]
         ok = [r for r in rs if r["passed"]]
         Ts = sorted(r["T_s"] for r in ok) or [float("nan")]
         ws = sorted(r["wall_s"] for r in rs)
         n = rs[0]["uavs"]
-        walls.setdefault(n, []).extend(r["wall_s"] for r in ok)
         err = max((r["max_terminal_error_m"] for r in ok), default=float("nan"))
         print(f"| {name} | {n} | {len(ok)}/{len(rs)} | {Ts[len(Ts) // 2]:.2f} ({Ts[0]:.2f}..{Ts[-1]:.2f}) "
               f"| {err:.3g} | {ws[len(ws) // 2]:.1f} ({ws[-1]:.1f}) |")
@@ -106,7 +116,8 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        print("scale_results: matplotlib missing, no plot", file=sys.stderr)
+        print("scale_results: matplotlib missing, no plot (python3-matplotlib is for Debian's "
+              "/usr/bin/python3)", file=sys.stderr)
         return
     evals = [(k["uavs"], k["us_per_eval"] * 1e-6) for k in bench["kernels"] if k["name"] == "batch"]
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
@@ -121,15 +132,24 @@ def main():
     ax[0].set_xlabel("UAVs N")
     ax[0].set_ylabel("time per evaluation (us)")
     ax[0].legend()
-    wn = sorted(walls)
-    wm = [sorted(walls[n])[len(walls[n]) // 2] for n in wn if walls[n]]
-    wn = [n for n in wn if walls[n]]
-    ax[1].loglog(wn, wm, "s", label="median wall time to a certified plan")
-    if len(wn) >= 2:
-        k, b = fit_power(wn, wm)
-        xs = [min(wn) * (max(wn) / min(wn)) ** (i / 50) for i in range(51)]
-        ax[1].loglog(xs, [k * x ** b for x in xs], "-", label=f"fit {k:.2g} N^{b:.2f}")
-        results["fit_plan_wall_s"] = {"a": k, "b": b}
+    # Two pipelines: the global search up to 10 UAVs, the constructed start above; the
+    # growth is fitted over the constructed plans only.
+    for constructed, mark, label in ((False, "s", "global search, median wall"),
+                                     (True, "^", "constructed, median wall")):
+        per = {}
+        for r in results["runs"]:
+            if r["passed"] and r["constructed"] == constructed:
+                per.setdefault(r["uavs"], []).append(r["wall_s"])
+        wn = sorted(per)
+        wm = [sorted(per[n])[len(per[n]) // 2] for n in wn]
+        if not wn:
+            continue
+        ax[1].loglog(wn, wm, mark, label=label)
+        if constructed and len(wn) >= 2:
+            k, b = fit_power(wn, wm)
+            xs = [min(wn) * (max(wn) / min(wn)) ** (i / 50) for i in range(51)]
+            ax[1].loglog(xs, [k * x ** b for x in xs], "-", label=f"fit {k:.2g} N^{b:.2f}")
+            results["fit_constructed_wall_s"] = {"a": k, "b": b}
     ax[1].set_xlabel("UAVs N")
     ax[1].set_ylabel(f"wall time (s, {a.threads} threads)")
     ax[1].legend()

@@ -50,9 +50,8 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
   app.add_option("--logs", o.logs, "Directory for the processes' logs")->capture_default_str();
   app.add_option("--output", o.output, "The planner's plan file")->capture_default_str();
   app.add_option("--security", o.security,
-                 "DDS Security: auto (a fresh deployment for this run, removed after it; plain "
-                 "mode above 10 UAVs, docs/scenarios.md), off (plain mode, insecure), or a "
-                 "deployment DIR from scripts/apiary-security.sh")
+                 "DDS Security: auto (a fresh deployment for this run, removed after it), off "
+                 "(plain mode, insecure), or a deployment DIR from scripts/apiary-security.sh")
       ->capture_default_str();
   app.add_option("--planner-arg", o.planner_args,
                  "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");
@@ -111,9 +110,9 @@ std::string DemoOptions::FitToSwarm(int num_uavs) {
     agent_args.insert(agent_args.begin(), "--nice=10");
     changed += " agents at nice 10;";
   }
-  if (security == "auto") {
+  if (security == "auto" && num_uavs > 30) {
     security = "off";
-    changed += " DDS Security off (20 secure agents did not discover each other in 3 min here);";
+    changed += " DDS Security off (50 secured agents: 39 gave no fresh state within 180 s here);";
   }
   if (changed.empty()) return "";
   changed.pop_back();
@@ -318,7 +317,9 @@ class Deployment {
                                     "--uavs", uavs};
       if (!names.empty()) argv.insert(argv.end(), {"--workers", names});
       ChildProcess pki("apiary-security", argv, logs + "/security.log");
-      const auto give_up = std::chrono::steady_clock::now() + 60s;
+      // openssl makes every identity: ~0.5 s each here, more under load.
+      const auto give_up = std::chrono::steady_clock::now() + 60s +
+                           std::chrono::seconds(2 * static_cast<long>(identities.size()));
       while (!pki.Exited() && std::chrono::steady_clock::now() < give_up) {
         std::this_thread::sleep_for(20ms);
       }

@@ -40,10 +40,11 @@ struct DemoOptions {
   bool time_scale_given = false, deadline_given = false;  // on the command line
 
   // Swarms above kLargeSwarm UAVs (docs/scenarios.md, "The demo at scale"), unless the
-  // command line says otherwise: time scale 2 (every agent reads every other's states,
-  // N^2 samples), a deadline of 60 s (150 s above 30 UAVs) for the construction and its
-  // refinement, and --security auto in plain mode: with DDS Security on, 20 agents did
-  // not discover each other in 3 minutes here. Returns what it changed, for the log.
+  // command line says otherwise: time scale 2 and 100 / N samples per simulated second
+  // (every agent reads every other's states, N^2 samples), agents at nice 10, a deadline
+  // of 60 s (150 s above 30 UAVs) for the construction and its refinement, a longer
+  // wait for the states, and above 30 UAVs --security auto in plain mode (50 secured
+  // agents did not keep their states fresh here). Returns what it changed, for the log.
   static constexpr int kLargeSwarm = 10;
   std::string FitToSwarm(int num_uavs);
 };
