@@ -50,8 +50,9 @@ void RegisterDemoOptions(CLI::App& app, DemoOptions& o) {
   app.add_option("--logs", o.logs, "Directory for the processes' logs")->capture_default_str();
   app.add_option("--output", o.output, "The planner's plan file")->capture_default_str();
   app.add_option("--security", o.security,
-                 "DDS Security: auto (a fresh deployment for this run, removed after it), off "
-                 "(plain mode, insecure), or a deployment DIR from scripts/apiary-security.sh")
+                 "DDS Security: auto (a fresh deployment for this run, removed after it; plain "
+                 "mode above 30 UAVs, docs/scenarios.md), off (plain mode, insecure), or a "
+                 "deployment DIR from scripts/apiary-security.sh")
       ->capture_default_str();
   app.add_option("--planner-arg", o.planner_args,
                  "Extra argument for apiary-planner (repeatable), e.g. --planner-arg=--cycles=100");

@@ -1,6 +1,8 @@
-// Minimum-T continuation with Levenberg-Marquardt repairs. See refine.hpp.
-// Only Eigen (with unsupported/Eigen/AutoDiff) and std; no output, no threads, no clocks
-// in any decision (the wall time is measured for the report only).
+// Minimum-T continuation with Levenberg-Marquardt repairs (refine.hpp), and the
+// constructive start built on the same rollouts (construct.hpp). Only Eigen (with
+// unsupported/Eigen/AutoDiff) and std; no output. Threads only over independent UAVs
+// (RefineSettings::threads, ConstructSettings::threads), so no result depends on them; no
+// clock in any decision but the anytime deadline (RefineSettings::stop_at).
 #include "apiary/refine.hpp"
 
 #include <algorithm>

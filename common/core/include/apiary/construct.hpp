@@ -1,16 +1,19 @@
 // The constructive start: a plan built without a global search, for swarms too large for
 // one (docs/optimizers.md, "Large swarms").
 //
-// Given the centre UAV m, the UAVs are independent: every UAV's terminal error depends on
-// its own controls and the centre's end point only; only the pair constraints couple
-// them. So: the centre flies its trim (steady flight at its initial speed and flight-path
-// angle, wings level); for one common segment length dt_p, every other UAV is solved alone
+// Once the formation's end place is fixed, the UAVs are independent: every UAV's terminal
+// error depends on its own controls only; only the pair constraints couple them. So, for
+// one common segment length dt_p: every UAV's trim (steady flight at its initial speed and
+// flight-path angle, wings level) is flown to the end, and the formation is placed where it
+// needs the least squared displacement (its centre at the mean of trim end point - target
+// offset; the seed moves it); then every UAV, the centre too, is solved alone for its place
 // (3 residuals, its 3 n_p controls: projected, damped minimum-norm Levenberg-Marquardt from
-// its own trim, with its speed and flight-path hinges) to reach its place relative to the
-// centre's end point. dt_p is the least (to a factor) at which every UAV converges,
-// times `dt_factor` for room. The pair constraints are left to the refinement stage
-// (refine.hpp), which repairs the start at its T and then lowers T: Construct is its start.
+// its trim, with its speed and flight-path hinges and a homotopy on the goal). dt_p is the
+// least (to a factor) at which every UAV converges, times `dt_factor` for room. The pair
+// constraints are left to the refinement stage (refine.hpp), which repairs the start at its
+// T and then lowers T: Construct is its start.
 // Deterministic: fixed counts, the UAVs solved in any order on any number of threads.
+// Implemented in refine.cpp, beside the refinement's rollouts and hinges it reuses.
 #pragma once
 
 #include <cstdint>

@@ -50,12 +50,14 @@ constexpr double kConstructDtFactors[] = {1.5, 2.0, 3.0};
 // The plan pipeline: `starts` global searches, each with an equal share of the budget
 // (budget / starts, evaluations or cycles, at least 1) and its own seed (StartSeed), each
 // start's best refined and certified (the refinements run on up to `threads` threads, one
-// start each); the plan is the start that passed its certificate with the least T (a tie:
-// the lower start). Several short searches give the local stage several basins to descend;
-// measured in docs/results.md. The starts search side by side (MinimizeAll), one batch
-// each in flight, which is what keeps a worker farm busy. Same seed, same plan, whatever
-// `threads` and the evaluator, unless the budget's deadline (Budget::stop_at) cut the
-// search: then every start is cut where it was, refined and certified, and the run says so.
+// start each, the threads left over going to each refinement's rollouts); with
+// `construct` (ConstructMode), constructed starts too, listed after the searched ones. The
+// plan is the start that passed its certificate with the least J (a tie: the lower start). Several
+// short searches give the local stage several basins to descend; measured in docs/results.md. The
+// starts search side by side (MinimizeAll), one batch each in flight, which is what keeps a worker
+// farm busy. Same seed, same plan, whatever `threads` and the evaluator, unless the budget's
+// deadline (Budget::stop_at) cut the search: then every start is cut where it was, refined and
+// certified, and the run says so.
 struct PipelineResult {
   FinishedPlan plan;  // the chosen start's
   RunResult run;      // the chosen start's search, with all starts' evaluations, and the
