@@ -16,6 +16,7 @@
 #include <optional>
 #include <set>
 #include <thread>
+#include <utility>
 
 #include "apiary/dds/convert.hpp"
 #include "apiary/dds/node.hpp"
@@ -245,6 +246,7 @@ class Agent::Impl {
     current_.d_comm = p.d_comm_m();
     arrived_ = reported_arrival_ = false;
     centre_final_.reset();
+    centre_arrival_.reset();
     Report(kPlanAccepted, p.start_sim_time_s(), 0, 0, 0,
            "revision " + std::to_string(p.revision()) + " of job " + std::to_string(p.job_id()),
            p.plan_id());
@@ -342,10 +344,12 @@ class Agent::Impl {
                std::string(safe ? "closer than d_safe" : "further than d_comm"), last_plan_id_);
       }
     }
+    // The centre's arrival state (its first of phase arrived for the plan this UAV flies) is
+    // kept even when it comes before this UAV's own arrival: on a loaded host the agents
+    // reach the same simulated instant at different wall times.
     if (id == static_cast<int>(current_.centre) && m.phase() == kArrivedPhase &&
-        m.plan_id() == last_plan_id_ && arrived_ &&
-        std::fabs(m.sim_time_s() - arrived_at_) < 1e-6) {
-      centre_final_ = StateFromMsg(m);
+        m.plan_id() == current_.plan_id && !centre_arrival_) {
+      centre_arrival_ = std::make_pair(m.sim_time_s(), StateFromMsg(m));
     }
   }
 
@@ -373,6 +377,10 @@ class Agent::Impl {
   void ReportArrival() {
     const int centre = static_cast<int>(current_.centre);
     if (centre == o_.uav) centre_final_ = arrived_state_;
+    if (!centre_final_ && centre_arrival_ &&
+        std::fabs(centre_arrival_->first - arrived_at_) < 1e-6) {
+      centre_final_ = centre_arrival_->second;
+    }
     const bool centre_lost = lost_.count(centre) != 0;
     const bool timed_out = std::chrono::steady_clock::now() - arrived_wall_ > 5s;
     if (!centre_final_ && !centre_lost && !timed_out) return;
@@ -432,6 +440,7 @@ class Agent::Impl {
   UavState arrived_state_;
   std::chrono::steady_clock::time_point arrived_wall_, started_wall_;
   std::optional<UavState> centre_final_;
+  std::optional<std::pair<double, UavState>> centre_arrival_;  // (sim time, state)
   std::map<int, std::chrono::steady_clock::time_point> last_rx_;
   std::set<int> lost_;
 };

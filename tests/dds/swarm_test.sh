@@ -81,9 +81,9 @@ fly_closed_loop() {  # fly_closed_loop ID: the swarm and a following planner, un
   start_agents 1 2 3 4 5
   # shellcheck disable=SC2046
   timeout 120 "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --evals 20000 --starts 1 \
-    --threads 1 --progress never $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
+    --threads 1 --progress never $(clock) --deadline-s 10 > "$tmp/planner.out" 2> "$tmp/planner.log" &
   planner=$!; pids+=($planner)
-  for _ in $(seq 1 300); do grep -q "flying plan" "$tmp/agent$1.log" && break; sleep 0.05; done
+  for _ in $(seq 1 400); do grep -q "flying plan" "$tmp/agent$1.log" && break; sleep 0.05; done
   grep -q "flying plan" "$tmp/agent$1.log" || fail "agent $1 never started flying"
 }
 # The deterministic part of a plan file: decision vector and objective, as text.
@@ -92,7 +92,7 @@ core() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); p
 case $case in
   demo)
     timeout 300 "$bin/apiary-demo" --domain "$domain" --logs "$tmp/demo-logs" --output "$tmp/plan.json" \
-      --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 8 --timeout-s 200 > "$tmp/demo.log" 2>&1 || fail "demo exited with $?"
+      --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 15 --timeout-s 200 > "$tmp/demo.log" 2>&1 || fail "demo exited with $?"
     grep -q "breaches seen by the agents: 0; agents arrived: 5 of 5" "$tmp/demo.log" || fail "summary"
     grep -q "demo: OK" "$tmp/demo.log" || fail "demo not OK"
     cat "$tmp/demo.log" | tail -n 12
@@ -181,10 +181,10 @@ case $case in
     start_workers 1
     # shellcheck disable=SC2046
     "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --starts 1 --progress never --threads 1 \
-      $(clock) --deadline-s 5 > "$tmp/planner.out" 2> "$tmp/planner.log" &
+      $(clock) --deadline-s 30 > "$tmp/planner.out" 2> "$tmp/planner.log" &
     pids+=($!)
     # A ground station asks for a line abreast instead of the scenario's V.
-    timeout 60 "$bin/apiary-station" --domain "$domain" request --id 7 --evals 20000 --seed 2 \
+    timeout 90 "$bin/apiary-station" --domain "$domain" request --id 7 --evals 20000 --seed 2 \
       --target -20000 0 0 -10000 0 0 0 0 0 10000 0 0 20000 0 0 > "$tmp/station.log" 2>&1 \
       || fail "station request failed: $(cat "$tmp/station.log")"
     grep -q "status job .* done" "$tmp/station.log" || fail "no done status"
@@ -233,7 +233,7 @@ case $case in
     start_workers 1; start_agents 1 2 3 4 5
     # shellcheck disable=SC2046
     "$bin/apiary-planner" --scenario "$scenario" --domain "$domain" --serve --starts 1 --progress never \
-      --threads 1 --min-workers 1 --worker-wait-s 15 $(clock) --deadline-s 5 $(sec planner) \
+      --threads 1 --min-workers 1 --worker-wait-s 15 $(clock) --deadline-s 30 $(sec planner) \
       > "$tmp/planner.out" 2> "$tmp/planner.log" &
     pids+=($!)
     "$bin/apiary-inject" --attack rogue --scenario "$scenario" --domain "$domain" --uav 2 --state-uav 3 \
@@ -334,7 +334,7 @@ PY
       timeout 200 "$bin/apiary-demo" --scenario "$tmp/v5.yaml" --domain "$domain" --workers 1 --security off \
         --logs "$tmp/$mode-logs" --output "$tmp/$mode.json" --replan-period-s "$period" --seed 4 \
         --agent-arg=--wind-mps=5 --agent-arg=--gust-mps=1 --agent-arg=--location-error-m=10 \
-        --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 5 \
+        --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 10 \
         --timeout-s 150 > "$tmp/$mode.log" 2>&1
       echo $? > "$tmp/$mode.rc"
       set -e

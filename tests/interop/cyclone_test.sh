@@ -44,7 +44,7 @@ sec() { [ -n "$dep" ] && echo "--security $dep/$1" || true; }
 fail() { echo "FAIL: $*"; for f in "$tmp"/*.log; do echo "--- $f"; tail -n 25 "$f"; done; exit 1; }
 
 # A deadline that leaves the search uncut on a loaded machine (the plan must pass its certificate).
-deadline=10
+deadline=20
 # One simulated clock for the swarm (docs/closed-loop.md), 20 simulated s per wall s.
 scale=20
 epoch=$(python3 -c "import time; print('%.3f' % (time.time() + 1))")

@@ -48,7 +48,7 @@ case $case in
     "$bin/apiary-station" --domain "$domain" record "$tmp/rec.jsonl" > "$tmp/station.log" 2>&1 &
     station=$!; pids+=($station)
     wait_for "$tmp/station.log" "recording" 10
-    start_demo 8
+    start_demo 15
     # NaN states of UAV 2 from an intruder while the swarm plans: flagged, never fatal.
     sleep 3
     timeout 20 "$bin/apiary-inject" --domain "$domain" --uav 2 --worker worker1 --seconds 4 \

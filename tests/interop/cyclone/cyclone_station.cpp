@@ -80,6 +80,9 @@ struct Plan {
   double offset_m[3] = {0, 0, 0};
   bool certificate_passed = false;
   double certified_terminal_error_m = 0, certified_min_pair_m = 0, formation_tolerance_m = 0;
+  double end_sim_time_s() const {
+    return start_sim_time_s + dt_p_s * static_cast<double>(thrust_n.size());
+  }
 };
 
 std::vector<double> Vec(const dds_sequence_double& s) {
@@ -268,6 +271,7 @@ class Station {
     std::optional<Plan> plan_of_job;   // the job's first revision
     std::vector<std::uint8_t> kinds;   // report kinds for the job's plan, in order
     std::optional<double> arrival_error_m;
+    int holding_breaches = 0;      // breaches reported after the plan's end
     std::vector<std::string> bad;  // what was wrong with its samples (first few)
   };
 
@@ -325,7 +329,21 @@ class Station {
       TakeAll<apiary_msgs_msg_dds__AgentReport_>(u.report, [&, id = id, &u = u](const auto& m) {
         if (static_cast<int>(m.uav_id) != id)
           Bad(u, "a report with uav_id " + std::to_string(m.uav_id));
-        if (m.kind == kRejected || m.kind == kSafeBreach || m.kind == kCommBreach) {
+        // A breach after the manoeuvre's end is one of holding: the paper's problem puts no
+        // condition on the terminal velocities, so a formation drifts apart after arrival
+        // (docs/closed-loop.md). It is counted and printed; the plan is judged on [0, T].
+        const bool breach = m.kind == kSafeBreach || m.kind == kCommBreach;
+        if (breach && u.plan_of_job && m.plan_id == u.plan_of_job->plan_id &&
+            m.sim_time_s > u.plan_of_job->end_sim_time_s() + 1e-6) {
+          if (u.holding_breaches++ == 0) {
+            std::printf(
+                "cyclone-station: UAV %d: a breach while holding after the manoeuvre, at "
+                "t = %.2f s (plan end %.2f s): %s\n",
+                id, m.sim_time_s, u.plan_of_job->end_sim_time_s(), m.detail ? m.detail : "");
+          }
+          return;
+        }
+        if (m.kind == kRejected || breach) {
           Bad(u, "report kind " + std::to_string(m.kind) + ": " + (m.detail ? m.detail : ""));
         }
         if (!u.plan_of_job || m.plan_id != u.plan_of_job->plan_id) return;
