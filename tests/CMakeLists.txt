@@ -34,6 +34,10 @@ set_tests_properties(security_script PROPERTIES TIMEOUT 60)
 add_test(NAME scenarios_generated
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenarios_generated.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(scenarios_generated PROPERTIES TIMEOUT 60)
+# The recording schema's sample types are the IDL's (scripts/recording_schema.py).
+add_test(NAME recording_schema_idl
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/recording_schema.py --check-idl)
+set_tests_properties(recording_schema_idl PROPERTIES TIMEOUT 60)
 
 add_test(NAME cli_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_roundtrip.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
@@ -53,6 +57,12 @@ foreach(case IN LISTS APIARY_SWARM_CASES)
   set_tests_properties(swarm_${case} PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
   math(EXPR APIARY_SWARM_DOMAIN "${APIARY_SWARM_DOMAIN} + 1")
 endforeach()
+
+# Matched terminal velocities through the farm and the agents (domain 74: 73 is netns').
+add_test(NAME swarm_match
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds/swarm_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+                 match 74)
+set_tests_properties(swarm_match PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)
 
 # The farm on several "hosts": network namespaces the test creates and removes itself (root
 # only; exit 77 = skipped, with the reason printed). Needs iproute2 and fastdds-tools.

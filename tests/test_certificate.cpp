@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "apiary/certificate.hpp"
 #include "apiary/config.hpp"
@@ -51,6 +52,31 @@ TEST(Certificate, CatchesAPairThatCrossesBetweenTwoIntegrationPoints) {
   EXPECT_NE(c.failure(s).find("UAVs 1 and 2 come within"), std::string::npos) << c.failure(s);
 }
 
+// Two UAVs in place at T but on headings 0.01 rad apart: the paper's problem (free terminal
+// velocities) is met; with matched velocities the certificate fails and says by how much.
+TEST(Certificate, WithMatchedVelocitiesAFormationFlyingApartFails) {
+  Scenario s = testing::TwoUavScenario();
+  const double T = 30, v = 200, chi1 = M_PI / 2 + 0.01;
+  s.uavs[1].initial.chi = chi1;
+  s.uavs[1].target_offset_m = {10000 + v * T * std::cos(chi1), v * T * (std::sin(chi1) - 1), 0};
+  s.velocity_tolerance_mps = 1;
+  const FormationProblem p(s, Kernel::kScalar);
+  const Eigen::VectorXd x = testing::UniformPlan(p, testing::TrimThrust(s, v), 1, 0, T);
+  const Certificate free_c = Certify(s, x);
+  EXPECT_TRUE(free_c.passed()) << free_c.failure(s);
+  EXPECT_LT(free_c.max_terminal_error_m, 1e-6);
+  const double dv = 2 * v * std::sin(0.005);  // ~2.0 m/s
+  EXPECT_NEAR(free_c.max_terminal_velocity_error_mps, dv, 1e-6);
+  s.terminal_velocity = TerminalVelocity::kMatch;
+  const Certificate match_c = Certify(s, x);
+  EXPECT_TRUE(match_c.feasible());
+  EXPECT_FALSE(match_c.passed());
+  EXPECT_NE(match_c.failure(s).find("terminal velocity error 1.99"), std::string::npos)
+      << match_c.failure(s);
+  s.velocity_tolerance_mps = 2.5;
+  EXPECT_TRUE(Certify(s, x).passed());
+}
+
 TEST(Certificate, StepsPerSegmentAreTheFewestWithinTheBound) {
   EXPECT_EQ(StepsPerSegment(1.0, 0.1), 10);
   EXPECT_EQ(StepsPerSegment(1.05, 0.1), 11);
@@ -93,6 +119,63 @@ TEST(Certificate, ACoarseOnlyPlanFailsAndItsRefinementPasses) {
   EXPECT_EQ(a.lm_iterations, b.lm_iterations);
 }
 
+// The V5 with matched terminal velocities: the search (its J3 with the velocity term) finds
+// the basin, the refinement meets the velocities exactly and lowers T, the certificate
+// passes with every UAV's velocity within the tolerance of the centre's.
+TEST(Refine, MatchedTerminalVelocitiesAreMetAndCertified) {
+  const Scenario s =
+      LoadScenarioFile(std::string(APIARY_SOURCE_DIR) + "/config/scenarios/paper_v5_match.yaml");
+  ASSERT_EQ(s.terminal_velocity, TerminalVelocity::kMatch);
+  const FormationProblem p(s);
+  SerialEvaluator ev;
+  auto opt = MakeOptimizer("best", OptimizerSettings{}, p, 1);
+  const RunResult r = Minimize(*opt, p, ev, Budget::Evaluations(54000), 1);
+  const RefineResult a = Refine(s, r.best_x, RefineSettingsFor(s));
+  ASSERT_TRUE(a.improved) << a.status;
+  EXPECT_LT(a.max_velocity_error_mps, 0.01);
+  const Certificate c = Certify(s, a.x);
+  EXPECT_TRUE(c.passed()) << c.failure(s);
+  EXPECT_LT(c.max_terminal_velocity_error_mps, s.velocity_tolerance_mps);
+  EXPECT_LT(c.max_terminal_error_m, s.formation_tolerance_m);
+  // Holding after arrival (trimmed straight flight, as the agents fly it) for 300 s: the
+  // formation keeps its shape to the velocity error; the paper's plan (free velocities)
+  // would not.
+  auto holding_error = [&](const Scenario& sc, const Eigen::VectorXd& x) {
+    const FormationProblem fp(sc, Kernel::kScalar);
+    const Trajectory tr = fp.Simulate(x, ReferenceSteps(sc, x[x.size() - 1]));
+    std::vector<UavState> st;
+    for (const auto& u : tr.states) st.push_back(u.back());
+    const Airframe& af = sc.airframe;
+    double worst = 0;
+    for (int step = 0; step < 3000; ++step) {
+      for (UavState& q : st) {
+        const Control trim{af.drag_factor() * q.v * q.v + af.weight_n * std::sin(q.gamma),
+                           std::cos(q.gamma), 0};
+        q = Rk4Step(q, trim, af, 0.1);
+      }
+      const UavState& m = st[sc.centre_index];
+      for (int i = 0; i < sc.num_uavs(); ++i) {
+        const auto& off = sc.uavs[i].target_offset_m;
+        worst = std::max(worst, std::hypot(st[i].x - m.x - off[0], st[i].y - m.y - off[1],
+                                           st[i].z - m.z - off[2]));
+      }
+    }
+    return worst;
+  };
+  const double held = holding_error(s, a.x);
+  EXPECT_LT(held, s.formation_tolerance_m + 300 * c.max_terminal_velocity_error_mps + 0.1);
+  Scenario paper = s;
+  paper.terminal_velocity = TerminalVelocity::kFree;
+  const RefineResult f = Refine(paper, r.best_x, RefineSettingsFor(paper));
+  ASSERT_TRUE(f.improved) << f.status;
+  const double held_free = holding_error(paper, f.x);
+  EXPECT_GT(held_free, 1000);
+  std::printf(
+      "300 s of holding after arrival: formation error %.3g m (matched velocities, T = "
+      "%.2f s), %.0f m (free, T = %.2f s)\n",
+      held, a.T_end, held_free, f.T_end);
+}
+
 TEST(Refine, NeverReturnsWorseThanItsStart) {
   const Scenario s = V5();
   const FormationProblem p(s);
@@ -119,7 +202,6 @@ Scenario Wedge20Grid() {
 TEST(Construct, PlacesEveryUavOfA20UavSwarmAndDoesNotDependOnTheThreads) {
   const Scenario s = Wedge20Grid();
   ConstructSettings cs;
-  cs.dt_factor = 1.5;
   cs.threads = 1;
   const ConstructResult a = Construct(s, cs);
   ASSERT_TRUE(a.found) << a.status;
@@ -154,7 +236,6 @@ TEST(Construct, ItsSeedMovesThePlacementAndTheStartIsStillFound) {
 TEST(Construct, RefinedItPassesTheCertificateOnOneOrTwoThreads) {
   const Scenario s = Wedge20Grid();
   ConstructSettings cs;
-  cs.dt_factor = 1.5;
   cs.threads = 2;
   const ConstructResult c = Construct(s, cs);
   ASSERT_TRUE(c.found) << c.status;
@@ -168,6 +249,27 @@ TEST(Construct, RefinedItPassesTheCertificateOnOneOrTwoThreads) {
   EXPECT_LT(r1.T_end, r1.T_start);
   const Certificate cert = Certify(s, r1.x);
   EXPECT_TRUE(cert.passed()) << cert.failure(s);
+}
+
+// Matched terminal velocities at 20 UAVs: every UAV is constructed for its place and the
+// common velocity (the start's heading, +y at 200 m/s here), then refined and certified.
+TEST(Construct, WithMatchedVelocitiesEveryUavEndsWithTheCommonVelocity) {
+  Scenario s = Wedge20Grid();
+  s.terminal_velocity = TerminalVelocity::kMatch;
+  ConstructSettings cs;
+  cs.threads = 2;
+  const ConstructResult c = Construct(s, cs);
+  ASSERT_TRUE(c.found) << c.status;
+  EXPECT_NEAR(c.velocity_goal_mps[0], 0, 1e-9);
+  EXPECT_NEAR(c.velocity_goal_mps[1], 200, 1e-9);
+  EXPECT_LT(Certify(s, c.x).max_terminal_velocity_error_mps, 2.0);  // its own 0.5 s grid
+  RefineSettings rs = RefineSettingsFor(s);
+  rs.threads = 2;
+  const RefineResult r = Refine(s, c.x, rs);
+  ASSERT_TRUE(r.improved) << r.status;
+  const Certificate cert = Certify(s, r.x);
+  EXPECT_TRUE(cert.passed()) << cert.failure(s);
+  EXPECT_LT(cert.max_terminal_velocity_error_mps, 0.01);
 }
 
 // With no dt_p at which every UAV can reach its place (here: T <= 6 s for moves of

@@ -72,6 +72,27 @@ TEST(ScenarioFiles, PaperV5IsTable3InSiUnits) {
   EXPECT_EQ(LoadScenarioFile(kDir + "scenarios/paper_v5_dsafe5m.yaml").d_safe_m, 5);
 }
 
+TEST(ScenarioFiles, PaperV5MatchAsksForMatchedTerminalVelocities) {
+  const Scenario s = LoadScenarioFile(kDir + "scenarios/paper_v5_match.yaml");
+  EXPECT_EQ(s.terminal_velocity, TerminalVelocity::kMatch);
+  EXPECT_EQ(s.velocity_tolerance_mps, 1);
+  EXPECT_EQ(s.objective.velocity_weight_s, 10);
+  const Scenario paper = LoadScenarioFile(kDir + "scenarios/paper_v5.yaml");
+  EXPECT_EQ(paper.terminal_velocity, TerminalVelocity::kFree);  // the default: the paper's
+}
+
+TEST(ScenarioRules, TerminalVelocityIsFreeOrMatchWithAPositiveTolerance) {
+  const std::string target = "    - [-20000, -20000, 0]\n";
+  EXPECT_EQ(ScenarioError(Edit(V5(), target, target + "  velocity: same\n")),
+            "v5.yaml:57: target.velocity = 'same': must be free or match");
+  EXPECT_EQ(ScenarioError(
+                Edit(V5(), target, target + "  velocity: match\n  velocity_tolerance_mps: 0\n")),
+            "v5.yaml:58: target.velocity_tolerance_mps = 0: must be > 0");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "  length_unit_m: 1000",
+                               "  velocity_weight_s: -1\n  length_unit_m: 1000")),
+            "v5.yaml:67: objective.velocity_weight_s = -1: must be > 0");
+}
+
 TEST(ScenarioRules, MissingKeyNamesFileLineAndField) {
   // The line is where the enclosing mapping starts.
   EXPECT_EQ(ScenarioError(Edit(V5(), "  d_comm_m: 45000          # Section 4: 45 km\n", "")),

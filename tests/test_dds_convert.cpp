@@ -23,6 +23,8 @@ Scenario V5() {
 TEST(DdsConvert, ProblemRoundTripsEveryField) {
   Scenario s = V5();
   s.objective.nonphysical_mode = NonphysicalMode::kGraded;
+  s.terminal_velocity = TerminalVelocity::kMatch;
+  s.objective.velocity_weight_s = 7.5;
   const Scenario back = ProblemFromMsg(ProblemToMsg(s, 7, Kernel::kScalar));
   const FormationProblem a(s), b(back);
   EXPECT_EQ(back.name, s.name);
@@ -30,6 +32,8 @@ TEST(DdsConvert, ProblemRoundTripsEveryField) {
   EXPECT_EQ(back.uavs[4].id, 5);
   EXPECT_EQ(back.uavs[4].target_offset_m, s.uavs[4].target_offset_m);
   EXPECT_EQ(back.objective.nonphysical_mode, NonphysicalMode::kGraded);
+  EXPECT_EQ(back.terminal_velocity, TerminalVelocity::kMatch);
+  EXPECT_EQ(back.objective.velocity_weight_s, 7.5);
   EXPECT_EQ(a.lower(), b.lower());
   EXPECT_EQ(a.upper(), b.upper());
   const Eigen::VectorXd x = 0.5 * (a.lower() + a.upper());
@@ -58,6 +62,17 @@ TEST(DdsConvert, MalformedProblemsAreRejected) {
   m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.nonphysical_mode(3);
   EXPECT_THROW(ProblemFromMsg(m), std::invalid_argument);
+  m = ProblemToMsg(V5(), 1, Kernel::kScalar);
+  m.terminal_velocity(2);
+  try {
+    ProblemFromMsg(m);
+    ADD_FAILURE() << "terminal_velocity = 2 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "problem: terminal_velocity = 2: must be 0 (free) or 1 (match)");
+  }
+  m = ProblemToMsg(V5(), 1, Kernel::kScalar);
+  m.velocity_weight_s(kNaN);
+  EXPECT_THROW(ProblemFromMsg(m), ValidationError);
   // Fuzzing (issue 12): centre_index 2^31-1 overflowed int in the check's message (UBSan).
   m = ProblemToMsg(V5(), 1, Kernel::kScalar);
   m.centre_index(0x7fffffffu);

@@ -67,6 +67,25 @@ TEST(Objective, J3IsTheSquaredOffsetErrorInLengthUnits) {
   EXPECT_NEAR(o.J, s.objective.sigma3 * 25 + 30, 1e-3);
 }
 
+// Matched terminal velocities (scenario.hpp): J3 gains |tau (V_i - V_m)|^2 in length units,
+// nothing else changes. Two UAVs on trims whose headings differ by 0.1 rad.
+TEST(Objective, MatchedTerminalVelocitiesAddTauDvSquaredToJ3) {
+  Scenario s = testing::TwoUavScenario();
+  s.uavs[1].initial.chi = M_PI / 2 + 0.1;
+  const FormationProblem free_p(s);
+  s.terminal_velocity = TerminalVelocity::kMatch;
+  s.objective.velocity_weight_s = 10;
+  const FormationProblem match_p(s);
+  const Eigen::VectorXd x = testing::UniformPlan(free_p, testing::TrimThrust(s, 200), 1, 0, 30);
+  const Objective a = free_p.Evaluate(x.data()), b = match_p.Evaluate(x.data());
+  const double dv = 2 * 200 * std::sin(0.05);  // |V_1 - V_0| (m/s): both keep 200 m/s
+  const double term = std::pow(10 * dv / s.objective.length_unit_m, 2);
+  EXPECT_NEAR(b.J3 - a.J3, term, 1e-6 * term);
+  EXPECT_NEAR(b.J - a.J, s.objective.sigma3 * (b.J3 - a.J3), 1e-6 * b.J);
+  EXPECT_EQ(a.formation_error_m, b.formation_error_m);
+  EXPECT_EQ(a.J1, b.J1);
+}
+
 TEST(Objective, LeavingTheModelGetsTheFlatPenalty) {
   Scenario s = testing::TwoUavScenario();
   const FormationProblem p(s);

@@ -132,6 +132,23 @@ TEST(DemoRole, SucceedsOnlyWhenEveryAgentArrivedWithoutBreach) {
   EXPECT_FALSE(o.ok());
 }
 
+// With matched terminal velocities the true terminal velocity difference is part of the
+// verdict; with free ones (the paper's) it is reported only.
+TEST(DemoRole, WithMatchedVelocitiesTheTrueVelocityErrorMustBeWithinTheTolerance) {
+  DemoOutcome o;
+  o.num_uavs = 2;
+  o.done = msg::PlannerStatus_{};
+  o.arrived[1] = msg::AgentReport_{};
+  o.arrived[2] = msg::AgentReport_{};
+  o.true_velocity_error_mps = {{1, 0.0}, {2, 3.5}};
+  EXPECT_TRUE(o.ok());
+  o.velocity_match = true;
+  o.velocity_tolerance_mps = 1;
+  EXPECT_FALSE(o.ok());
+  o.true_velocity_error_mps[2] = 0.2;
+  EXPECT_TRUE(o.ok());
+}
+
 TEST(PlannerTracker, PredictsAFlyingUavAlongItsPlanAndSmoothsTheNoise) {
   const Scenario s = V5();
   const std::vector<Control> u(5, {60000, 1.2, 0.2});

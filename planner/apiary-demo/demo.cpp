@@ -141,6 +141,7 @@ std::string DemoOutcome::ReadTruth(const std::string& logs, int centre_id,
     double t;
     std::array<double, 3> p;
     unsigned long long plan;
+    std::array<double, 3> vel;  // the velocity vector (m/s)
   };
   std::map<int, std::vector<Row>> rows;
   for (const auto& [id, off] : offsets) {
@@ -156,8 +157,10 @@ std::string DemoOutcome::ReadTruth(const std::string& logs, int centre_id,
     double v, g, c;
     while (std::fgets(line, sizeof line, f)) {
       if (std::sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%llu", &r.t, &r.p[0], &r.p[1], &r.p[2], &v,
-                      &g, &c, &r.plan) == 8)
+                      &g, &c, &r.plan) == 8) {
+        r.vel = VelocityVector(v, g, c);
         rows[id].push_back(r);
+      }
     }
     std::fclose(f);
   }
@@ -179,6 +182,8 @@ std::string DemoOutcome::ReadTruth(const std::string& logs, int centre_id,
     const auto& off = offsets.at(id);
     true_error_m[id] =
         std::hypot(r.p[0] - m.p[0] - off[0], r.p[1] - m.p[1] - off[1], r.p[2] - m.p[2] - off[2]);
+    true_velocity_error_mps[id] =
+        std::hypot(r.vel[0] - m.vel[0], r.vel[1] - m.vel[1], r.vel[2] - m.vel[2]);
   }
   // Pair distances on a 0.05 s grid, each UAV interpolated between its own steps.
   auto at = [](const std::vector<Row>& v, double t) {
@@ -209,8 +214,12 @@ std::string DemoOutcome::ReadTruth(const std::string& logs, int centre_id,
 bool DemoOutcome::ok() const {
   const bool true_breach =
       !true_error_m.empty() && (true_min_pair_m < d_safe_m || true_max_pair_m > d_comm_m);
+  bool velocity_ok = true;
+  if (velocity_match)
+    for (const auto& [id, e] : true_velocity_error_mps)
+      velocity_ok = velocity_ok && e <= velocity_tolerance_mps;
   return !failed && done && rejections.empty() && breaches.empty() && !true_breach &&
-         static_cast<int>(arrived.size()) == num_uavs && OutOfTolerance().empty();
+         static_cast<int>(arrived.size()) == num_uavs && OutOfTolerance().empty() && velocity_ok;
 }
 
 void DemoOutcome::Print(std::FILE* f) const {
@@ -259,6 +268,24 @@ void DemoOutcome::Print(std::FILE* f) const {
         f, "true pair distances over the manoeuvre: %.1f .. %.1f m (d_safe %g, d_comm %g)%s\n",
         true_min_pair_m, true_max_pair_m, d_safe_m, d_comm_m,
         true_min_pair_m < d_safe_m || true_max_pair_m > d_comm_m ? "  BREACH" : "");
+  }
+  if (!true_velocity_error_mps.empty()) {
+    int worst_id = 0;
+    double worst_v = -1;
+    for (const auto& [id, e] : true_velocity_error_mps)
+      if (e > worst_v) worst_v = e, worst_id = id;
+    if (velocity_match) {
+      std::fprintf(f,
+                   "true terminal velocities: worst |V_i - V_centre| %.4g m/s (UAV %d; matched, "
+                   "tolerance %.4g m/s)%s\n",
+                   worst_v, worst_id, velocity_tolerance_mps,
+                   worst_v <= velocity_tolerance_mps ? "" : "  OUT");
+    } else {
+      std::fprintf(f,
+                   "true terminal velocities: worst |V_i - V_centre| %.4g m/s (UAV %d; free, as in "
+                   "the paper: holding, the formation drifts apart at up to that)\n",
+                   worst_v, worst_id);
+    }
   }
   if (last) {
     std::fprintf(f, "closed loop: %u revision%s published, the last took %.3f s to plan; %s\n",
@@ -385,6 +412,8 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   out.scenario_name = sc.name;
   out.num_uavs = sc.num_uavs();
   out.tolerance_m = sc.formation_tolerance_m;
+  out.velocity_match = sc.terminal_velocity == TerminalVelocity::kMatch;
+  out.velocity_tolerance_mps = sc.velocity_tolerance_mps;
   out.d_safe_m = sc.d_safe_m;
   out.d_comm_m = sc.d_comm_m;
   // One clock for the swarm: its epoch 2 s from now, when every UAV is at its start state.
@@ -542,6 +571,7 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
     if (const std::string why = out.ReadTruth(logs, sc.uavs[sc.centre_index].id, offsets);
         !why.empty()) {
       out.true_error_m.clear();
+      out.true_velocity_error_mps.clear();
       std::printf("demo: no ground truth: %s\n", why.c_str());
     }
   }

@@ -65,6 +65,11 @@ struct DemoOutcome {
   // formation error, and the true pair distances over the manoeuvre. Empty if not read.
   std::map<int, double> true_error_m;
   double true_min_pair_m = 0, true_max_pair_m = 0;
+  // ... and per UAV |V_i - V_centre| at the end (m/s): how fast the formation drifts apart
+  // while it holds. With matched terminal velocities it must be within the tolerance.
+  std::map<int, double> true_velocity_error_mps;
+  bool velocity_match = false;
+  double velocity_tolerance_mps = 1;
   std::optional<msg::PlannerStatus_> last;  // the planner's last status (revisions)
   bool failed = false;
   std::string why;

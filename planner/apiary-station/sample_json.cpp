@@ -226,7 +226,9 @@ Json ToJson(const msg::EvalProblem_& m) {
           {"v_min_mps", m.v_min_mps()},
           {"gamma_max_rad", m.gamma_max_rad()},
           {"nonphysical_mode", m.nonphysical_mode()},
-          {"nonphysical_penalty", m.nonphysical_penalty()}};
+          {"nonphysical_penalty", m.nonphysical_penalty()},
+          {"terminal_velocity", m.terminal_velocity()},
+          {"velocity_weight_s", m.velocity_weight_s()}};
 }
 
 Json ToJson(const msg::EvalBatch_& m) {
@@ -336,6 +338,8 @@ std::vector<std::string> Flags(const msg::EvalProblem_& m, const Scenario*) {
   FiniteSeq(f, "initial_states", m.initial_states());
   FiniteSeq(f, "target_offsets_m", m.target_offsets_m());
   Finite(f, {{"d_safe_m", m.d_safe_m()}, {"d_comm_m", m.d_comm_m()}});
+  AtMost(f, "nonphysical_mode", m.nonphysical_mode(), 1);
+  AtMost(f, "terminal_velocity", m.terminal_velocity(), 1);
   return f;
 }
 

@@ -322,10 +322,34 @@ PY
     grep -h "flying plan" "$tmp/agent3.log"
     echo "revisions flown without a jump; the second planner refused; the rogue's plan was refused"
     ;;
+  match)
+    # The V5 with matched terminal velocities, planned through a worker (the setting travels
+    # with EvalProblem_) and flown by the agents: every UAV arrives with the centre's velocity.
+    timeout 300 "$bin/apiary-demo" --scenario "$src/config/scenarios/paper_v5_match.yaml" --domain "$domain" \
+      --workers 1 --security off --logs "$tmp/demo-logs" --output "$tmp/plan.json" \
+      --planner-arg=--evals=20000 --planner-arg=--starts=1 --deadline-s 15 --timeout-s 200 \
+      > "$tmp/demo.log" 2>&1 || fail "demo exited with $?: $(tail -n 15 "$tmp/demo.log")"
+    grep -q "demo: OK" "$tmp/demo.log" || fail "demo not OK"
+    grep "true terminal velocities" "$tmp/demo.log" | grep -q "matched, tolerance 1 m/s)$" \
+      || fail "no matched terminal velocities: $(grep "true terminal" "$tmp/demo.log")"
+    grep -q "workers used: worker1" "$tmp/demo.log" || fail "the worker did not evaluate"
+    /usr/bin/python3 - "$tmp/plan.json" <<'EOF' || fail "the plan file"
+import json, sys
+c = json.load(open(sys.argv[1]))["certificate"]
+assert c["passed"] and c["terminal_velocity"] == "match", c
+assert c["max_terminal_velocity_error_mps"] <= c["velocity_tolerance_mps"], c
+print(f"certified: worst |V_i - V_centre| {c['max_terminal_velocity_error_mps']:.3g} m/s")
+EOF
+    grep -E "^plan:|true terminal|^demo:" "$tmp/demo.log"
+    ;;
   closedloop)
     # Wind (5 m/s and 1 m/s gusts) and 10 m of location error: the same swarm, seed and plan
     # budget, open loop and closed loop; the demo measures the true terminal error of each.
-    tol=${CLOSED_LOOP_TOL_M:-25}
+    # The closed loop leaves tens of metres (docs/results.md: worst UAV 16.2 m median, 34.6 m
+    # worst over 20 seeds at the moderate level; this case's uncut plan of seed 4: 31.0 m and
+    # 31.6 m in two runs, against 133 m open loop): the tolerance is above that spread, and
+    # the closed loop must also cut the open loop's error at least three times.
+    tol=${CLOSED_LOOP_TOL_M:-50}
     sed "s/^  formation_tolerance_m: 1 .*/  formation_tolerance_m: $tol/" "$scenario" > "$tmp/v5.yaml"
     grep -q "formation_tolerance_m: $tol" "$tmp/v5.yaml" || fail "could not set the tolerance"
     for mode in open closed; do
@@ -345,8 +369,8 @@ PY
     open=$(worst open); closed=$(worst closed)
     [ -n "$open" ] && [ -n "$closed" ] || fail "a run gave no summary"
     echo "worst true terminal error: open loop $open m, closed loop $closed m (tolerance $tol m)"
-    python3 -c "import sys; o,c,t=map(float,sys.argv[1:]); sys.exit(0 if c <= t < o else 1)" "$open" "$closed" "$tol" \
-      || fail "expected closed <= $tol m < open: open $open m, closed $closed m"
+    python3 -c "import sys; o,c,t=map(float,sys.argv[1:]); sys.exit(0 if c <= t < o and 3 * c <= o else 1)" \
+      "$open" "$closed" "$tol" || fail "expected closed <= $tol m < open, closed <= open / 3: open $open m, closed $closed m"
     grep -q "BREACH" "$tmp/closed.log" && fail "a true breach in the closed loop"
     [ "$(cat "$tmp/closed.rc")" = 0 ] || fail "the closed-loop demo failed"
     ;;

@@ -92,6 +92,19 @@ assert recs[-1]["samples"] == len(samples) and recs[-1]["flagged"] == len(nan), 
 print(f"recording: {len(recs)} records, {len(samples)} samples, states of UAVs {sorted(states)}, "
       f"plans and planned tracks of all, status phases {sorted(phases)}, {len(nan)} NaN states flagged")
 EOF
+    # Every line against docs/recording.schema.json (each sample type's fields from the IDL),
+    # and a record that breaks it is refused with its line and field.
+    "$py" "$src/scripts/recording_schema.py" "$tmp/rec.jsonl" > "$tmp/schema.log" 2>&1 \
+      || fail "the recording breaks its schema: $(head -n 20 "$tmp/schema.log")"
+    cat "$tmp/schema.log"
+    { head -n 1 "$tmp/rec.jsonl"
+      echo '{"record":"sample","t_recv_ns":1800000000000000000,"topic":"rt/apiary/uav2/state","type":"UavState_","sample":{"uav_id":2}}'
+    } > "$tmp/bad.jsonl"
+    if "$py" "$src/scripts/recording_schema.py" "$tmp/bad.jsonl" > "$tmp/bad-schema.log" 2>&1; then
+      fail "a state without its fields passed the schema"
+    fi
+    grep -q "bad.jsonl:2: sample: 'seq' is a required property" "$tmp/bad-schema.log" \
+      || fail "the schema's refusal: $(cat "$tmp/bad-schema.log")"
     "$py" "$src/scripts/plot_recording.py" "$tmp/rec.jsonl" "$tmp/fig" > "$tmp/plot.log" 2>&1 \
       || fail "plot_recording.py: $(cat "$tmp/plot.log")"
     # An interrupted recording (its last line cut, no end record) is still drawn.
@@ -99,6 +112,8 @@ EOF
     "$py" "$src/scripts/plot_recording.py" "$tmp/cut.jsonl" "$tmp/cut" > "$tmp/cut.log" 2>&1 \
       || fail "plot_recording.py on a cut recording: $(cat "$tmp/cut.log")"
     grep -q "interrupted" "$tmp/cut.log" || fail "no warning for the cut recording"
+    "$py" "$src/scripts/recording_schema.py" --partial "$tmp/cut.jsonl" > "$tmp/cut-schema.log" 2>&1 \
+      || fail "the cut recording's whole lines break the schema: $(head -n 20 "$tmp/cut-schema.log")"
     "$py" - "$tmp/fig" <<'EOF' || fail "the figures"
 import os, sys
 import matplotlib.image as mpimg

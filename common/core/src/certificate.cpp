@@ -36,6 +36,9 @@ std::string Certificate::failure(const Scenario& s) const {
   if (max_terminal_error_m > tolerance_m)
     add("terminal formation error " + FormatNumber(max_terminal_error_m) + " m (tolerance " +
         FormatNumber(tolerance_m) + " m)");
+  if (velocity_match && !(max_terminal_velocity_error_mps <= velocity_tolerance_mps))
+    add("terminal velocity error " + FormatNumber(max_terminal_velocity_error_mps) +
+        " m/s (tolerance " + FormatNumber(velocity_tolerance_mps) + " m/s)");
   return why;
 }
 
@@ -55,6 +58,8 @@ Certificate Certify(const Scenario& s, const Eigen::VectorXd& x) {
   const int N = s.num_uavs(), np = s.cptd.segments;
   Certificate c;
   c.tolerance_m = s.formation_tolerance_m;
+  c.velocity_match = s.terminal_velocity == TerminalVelocity::kMatch;
+  c.velocity_tolerance_mps = s.velocity_tolerance_mps;
   c.d_safe_m = s.d_safe_m;
   c.d_comm_m = s.d_comm_m;
   c.steps_per_segment = ReferenceSteps(s, plan.dt_p_s);
@@ -158,9 +163,19 @@ Certificate Certify(const Scenario& s, const Eigen::VectorXd& x) {
     c.terminal_error_m[i] = std::isfinite(e) ? e : std::numeric_limits<double>::max();
     c.max_terminal_error_m = std::max(c.max_terminal_error_m, c.terminal_error_m[i]);
   }
+  c.terminal_velocity_error_mps.assign(N, 0);
+  const std::array<double, 3> vm = VelocityVector(st[m]);
+  for (int i = 0; i < N; ++i) {
+    const std::array<double, 3> vi = VelocityVector(st[i]);
+    const double e = std::hypot(vi[0] - vm[0], vi[1] - vm[1], vi[2] - vm[2]);
+    c.terminal_velocity_error_mps[i] = std::isfinite(e) ? e : std::numeric_limits<double>::max();
+    c.max_terminal_velocity_error_mps =
+        std::max(c.max_terminal_velocity_error_mps, c.terminal_velocity_error_mps[i]);
+  }
   if (!inside) {
     c.in_model = false;
     c.max_terminal_error_m = std::numeric_limits<double>::max();
+    c.max_terminal_velocity_error_mps = std::numeric_limits<double>::max();
   }
   return c;
 }

@@ -11,7 +11,8 @@ namespace apiary {
 namespace detail {
 
 Objective FinishObjective(const Scenario& sc, const RolloutTotals& t, const double* x,
-                          const double* y, const double* z) {
+                          const double* y, const double* z, const double* v, const double* gamma,
+                          const double* chi) {
   const ObjectiveSettings& os = sc.objective;
   const int N = sc.num_uavs();
   // The last grid point got full weight in the loop; it needs half.
@@ -35,6 +36,15 @@ Objective FinishObjective(const Scenario& sc, const RolloutTotals& t, const doub
     const double e2 = ex * ex + ey * ey + ez * ez;
     j3 += e2;
     worst = std::max(worst, e2);
+  }
+  if (sc.terminal_velocity == TerminalVelocity::kMatch) {
+    const double tau = os.velocity_weight_s;
+    const std::array<double, 3> vm = VelocityVector(v[m], gamma[m], chi[m]);
+    for (int i = 0; i < N; ++i) {
+      const std::array<double, 3> vi = VelocityVector(v[i], gamma[i], chi[i]);
+      const double ex = vi[0] - vm[0], ey = vi[1] - vm[1], ez = vi[2] - vm[2];
+      j3 += tau * tau * (ex * ex + ey * ey + ez * ez);
+    }
   }
   o.J3 = j3 / (L * L);
   o.formation_error_m = std::sqrt(worst);

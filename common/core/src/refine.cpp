@@ -48,9 +48,12 @@ struct Layout {
   int seg_of(int g) const { return (g - 1) / k; }  // segment of grid point g >= 1
 };
 
-// One UAV's rollout: val[g*kQ + q], der[(g*kQ + q)*nl + j] (local j: 3 n_p controls, dt_p).
+// One UAV's rollout: val[g*kQ + q], der[(g*kQ + q)*nl + j] (local j: 3 n_p controls, dt_p);
+// the heading only at the end (the terminal velocity), chi_der[j] its derivatives.
 struct UavTraj {
   std::vector<double> val, der;
+  double chi_end = 0;
+  std::vector<double> chi_der;
 };
 
 // Math policy (dynamics.hpp's M) for an AutoDiffScalar: one sincos of the value serves
@@ -116,7 +119,17 @@ bool RolloutT(const Scenario& sc, const Layout& L, int i, const double* local, U
       if (!record(++g)) return false;
     }
   }
-  return true;
+  if constexpr (std::is_same_v<T, double>) {
+    out.chi_end = s.chi;
+  } else {
+    out.chi_end = s.chi.value();
+    if (with_der) {
+      const auto& d = s.chi.derivatives();
+      out.chi_der.assign(static_cast<size_t>(L.nl), 0.0);
+      for (int j = 0; j < d.size(); ++j) out.chi_der[j] = d[j];
+    }
+  }
+  return std::isfinite(out.chi_end);
 }
 
 bool RolloutUav(const Scenario& sc, const Layout& L, int i, const double* local, UavTraj& out,
@@ -195,7 +208,8 @@ struct System {
   bool ok = false;
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  double formation_m = 0;  // worst UAV |p_i - p_m - r_i| (m)
+  double formation_m = 0;   // worst UAV |p_i - p_m - r_i| (m)
+  double velocity_mps = 0;  // worst UAV |V_i - V_m| with matched terminal velocities (m/s)
   double pair_viol_m = 0, speed_viol_mps = 0, gamma_viol_rad = 0;  // worst hinge (own unit)
 };
 
@@ -236,6 +250,48 @@ System Build(const Scenario& sc, const Layout& L, const Limits& lim, const Eigen
       }
     }
     S.formation_m = std::max(S.formation_m, std::sqrt(e2));
+  }
+  if (sc.terminal_velocity == TerminalVelocity::kMatch) {
+    // tau (V_i - V_m) / L: a velocity error weighs as the distance it opens in tau seconds.
+    const double w = sc.objective.velocity_weight_s / kL;
+    struct Vel {
+      double val[3], dv[3], dg[3], dc[3];
+    };
+    auto vel = [&](int i) {
+      const double v = V(i, G, 3), ga = V(i, G, 4), ch = t[i].chi_end;
+      const double cg = std::cos(ga), sg = std::sin(ga), cc = std::cos(ch), sc_ = std::sin(ch);
+      return Vel{{v * cg * cc, v * cg * sc_, v * sg},
+                 {cg * cc, cg * sc_, sg},
+                 {-v * sg * cc, -v * sg * sc_, v * cg},
+                 {-v * cg * sc_, v * cg * cc, 0}};
+    };
+    auto add_chi = [&](double* row, int i, double wc) {
+      const double* d = t[i].chi_der.data();
+      for (int p = 0; p < L.np; ++p)
+        for (int c = 0; c < 3; ++c) row[L.col(i, p, c)] += wc * d[3 * p + c];
+      row[L.dt_col()] += wc * d[nl - 1];
+    };
+    const Vel vm = vel(m);
+    for (int i = 0; i < L.N; ++i) {
+      if (i == m) continue;
+      const Vel vi = vel(i);
+      double e2 = 0;
+      for (int q = 0; q < 3; ++q) {
+        const double e = vi.val[q] - vm.val[q];
+        e2 += e * e;
+        rv.push_back(w * e);
+        if (with_der) {
+          double* row = new_row();
+          add(row, i, G, 3, w * vi.dv[q]);
+          add(row, i, G, 4, w * vi.dg[q]);
+          add_chi(row, i, w * vi.dc[q]);
+          add(row, m, G, 3, -w * vm.dv[q]);
+          add(row, m, G, 4, -w * vm.dg[q]);
+          add_chi(row, m, -w * vm.dc[q]);
+        }
+      }
+      S.velocity_mps = std::max(S.velocity_mps, std::sqrt(e2));
+    }
   }
   for (int g = 1; g <= G; ++g) {
     for (int i = 0; i < L.N; ++i) {
@@ -290,6 +346,7 @@ System Build(const Scenario& sc, const Layout& L, const Limits& lim, const Eigen
 struct Check {
   bool finite = false;
   double formation = kInf, min_pair = 0, max_pair = 0, min_v = 0, max_gamma = 0;
+  double velocity = kInf;  // worst |V_i - V_m| at T (measured always)
 };
 
 Check FullCheck(const Scenario& sc, const Layout& L, const Eigen::VectorXd& x) {
@@ -306,6 +363,13 @@ Check FullCheck(const Scenario& sc, const Layout& L, const Eigen::VectorXd& x) {
       e2 += e * e;
     }
     c.formation = std::max(c.formation, std::sqrt(e2));
+  }
+  c.velocity = 0;
+  const std::array<double, 3> vm =
+      VelocityVector(V(L.centre, L.G, 3), V(L.centre, L.G, 4), t[L.centre].chi_end);
+  for (int i = 0; i < L.N; ++i) {
+    const std::array<double, 3> vi = VelocityVector(V(i, L.G, 3), V(i, L.G, 4), t[i].chi_end);
+    c.velocity = std::max(c.velocity, std::hypot(vi[0] - vm[0], vi[1] - vm[1], vi[2] - vm[2]));
   }
   c.min_pair = kInf;
   c.min_v = kInf;
@@ -364,7 +428,9 @@ class Stage {
   }
 
   bool Converged(const System& S) const {
-    return S.ok && S.formation_m <= st_.repair_tol_m &&
+    const bool velocity_ok = sc_.terminal_velocity == TerminalVelocity::kFree ||
+                             S.velocity_mps <= st_.repair_velocity_tol_mps;
+    return S.ok && S.formation_m <= st_.repair_tol_m && velocity_ok &&
            S.pair_viol_m <= st_.hinge_slack * st_.pair_margin_m &&
            S.speed_viol_mps <= st_.hinge_slack * st_.speed_margin_mps && S.gamma_viol_rad <= 0.005;
   }
@@ -635,12 +701,16 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
 
   const ModelLimits& ml = sc.objective.limits;
   // Final acceptance: every constraint without margins on the grid and at 2x finer.
-  auto passes = [&](const Check& c, double form_tol) {
-    return c.finite && c.formation <= form_tol && c.min_pair >= sc.d_safe_m &&
-           c.max_pair <= sc.d_comm_m && c.min_v > ml.v_min_mps && c.max_gamma < ml.gamma_max_rad;
+  const bool match = sc.terminal_velocity == TerminalVelocity::kMatch;
+  auto passes = [&](const Check& c, double form_tol, double vel_tol) {
+    return c.finite && c.formation <= form_tol && (!match || c.velocity <= vel_tol) &&
+           c.min_pair >= sc.d_safe_m && c.max_pair <= sc.d_comm_m && c.min_v > ml.v_min_mps &&
+           c.max_gamma < ml.gamma_max_rad;
   };
+  const double vt = st.velocity_tol_mps, fvt = st.fine_velocity_tol_mps;
   auto fill = [&](const Eigen::VectorXd& x, const Check& c) {
     res.max_formation_error_m = c.formation;
+    res.max_velocity_error_mps = c.velocity;
     res.min_pair_m = c.min_pair;
     res.max_pair_m = c.max_pair;
     res.min_speed_mps = c.min_v;
@@ -650,7 +720,7 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
   const Check c0 = FullCheck(sc, L, x0);
   res.start_formation_error_m = c0.formation;
   const bool start_ok =
-      passes(c0, st.formation_tol_m) && passes(FullCheck(sc, L2, x0), st.fine_check_tol_m);
+      passes(c0, st.formation_tol_m, vt) && passes(FullCheck(sc, L2, x0), st.fine_check_tol_m, fvt);
   fill(x0, c0);
 
   Stage stage(sc, st, L);
@@ -793,13 +863,14 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
         const Check c = FullCheck(sc, Lf, x);
         const Check c2 = FullCheck(sc, Lf2, x);
         const double T = L.np * dt;
-        if (passes(c, st.formation_tol_m) && passes(c2, st.fine_check_tol_m) &&
+        if (passes(c, st.formation_tol_m, vt) && passes(c2, st.fine_check_tol_m, fvt) &&
             (T < res.T_start || !start_ok)) {
           res.x = x;
           res.improved = true;
           res.T_end = T;
           res.substeps_per_segment = Lf.k;
           res.max_formation_error_m = c.formation;
+          res.max_velocity_error_mps = c.velocity;
           res.min_pair_m = c.min_pair;
           res.max_pair_m = c.max_pair;
           res.min_speed_mps = c.min_v;
@@ -816,9 +887,9 @@ RefineResult Refine(const Scenario& sc, const Eigen::VectorXd& x0, const RefineS
   for (int a = static_cast<int>(path.size()) - 1; a >= 0; --a) {
     const Eigen::VectorXd x = stage.ToX(path[a].second, path[a].first);
     const Check c = FullCheck(sc, L, x);
-    if (!passes(c, st.formation_tol_m)) continue;
+    if (!passes(c, st.formation_tol_m, vt)) continue;
     const Check c2 = FullCheck(sc, L2, x);
-    if (!passes(c2, st.fine_check_tol_m)) continue;
+    if (!passes(c2, st.fine_check_tol_m, fvt)) continue;
     const double T = L.np * path[a].first;
     if (T < res.T_start || !start_ok) {
       res.x = x;
@@ -842,6 +913,9 @@ RefineSettings RefineSettingsFor(const Scenario& s) {
   r.polish_h_max_s = 0.5 * s.cptd.max_step_s;
   r.fine_check_tol_m = s.formation_tolerance_m;
   r.formation_tol_m = std::min(r.formation_tol_m, s.formation_tolerance_m);
+  r.fine_velocity_tol_mps = s.velocity_tolerance_mps;
+  r.velocity_tol_mps = std::min(r.velocity_tol_mps, s.velocity_tolerance_mps);
+  r.repair_velocity_tol_mps = std::min(r.repair_velocity_tol_mps, r.velocity_tol_mps);
   // Abandon a repair that has stopped converging fast (measured in the scratch study: ~45%
   // of the LM iterations, median V5 T 78.48 s against 78.35 s without).
   r.fail_fast_ratio = 0.1;
@@ -862,10 +936,12 @@ struct SoloResult {
   int iterations = 0;
 };
 
+// vgoal (or null): the velocity vector it must also end with, within vtol_mps (residuals
+// tau (V - vgoal) / L, as the refinement's).
 SoloResult SolveSolo(const Scenario& sc, const Layout& L, int i, const std::array<double, 3>& goal,
-                     double dt, const Eigen::VectorXd& lo, const Eigen::VectorXd& rg,
-                     const Limits& lim, double speed_margin_mps, double tol_m, int max_iter,
-                     Eigen::VectorXd& z) {
+                     const std::array<double, 3>* vgoal, double dt, const Eigen::VectorXd& lo,
+                     const Eigen::VectorXd& rg, const Limits& lim, double speed_margin_mps,
+                     double tol_m, double vtol_mps, int max_iter, Eigen::VectorXd& z) {
   const int nu = 3 * L.np, nl = L.nl;
   std::vector<double> local(nl);
   UavTraj t;
@@ -875,6 +951,7 @@ SoloResult SolveSolo(const Scenario& sc, const Layout& L, int i, const std::arra
   };
   // r and (with_der) J over the nu scaled controls; false when the rollout left the model.
   double viol_v = 0, viol_g = 0;  // worst hinges of the last build with derivatives
+  double verr = 0;                // |V - vgoal| of the last build
   auto build = [&](const Eigen::VectorXd& zz, bool with_der, Eigen::VectorXd& r, Eigen::MatrixXd& J,
                    double& err) -> bool {
     if (with_der) viol_v = viol_g = 0;
@@ -900,6 +977,30 @@ SoloResult SolveSolo(const Scenario& sc, const Layout& L, int i, const std::arra
       add_row(L.G, q, 1.0 / kL);
     }
     err = std::sqrt(e2);
+    verr = 0;
+    if (vgoal) {
+      const double w = sc.objective.velocity_weight_s / kL;
+      const double v = V(L.G, 3), ga = V(L.G, 4), ch = t.chi_end;
+      const double cg = std::cos(ga), sg = std::sin(ga), cc = std::cos(ch), sc_ = std::sin(ch);
+      const double val[3] = {v * cg * cc, v * cg * sc_, v * sg};
+      const double dv[3] = {cg * cc, cg * sc_, sg}, dg[3] = {-v * sg * cc, -v * sg * sc_, v * cg},
+                   dc[3] = {-v * cg * sc_, v * cg * cc, 0};
+      double ev2 = 0;
+      for (int q = 0; q < 3; ++q) {
+        const double e = val[q] - (*vgoal)[q];
+        ev2 += e * e;
+        rv.push_back(w * e);
+        rows.resize(rows.size() + nu, 0.0);
+        if (!with_der) continue;
+        double* row = &rows[rows.size() - nu];
+        const double* d3 = &t.der[(static_cast<size_t>(L.G) * kQ + 3) * nl];
+        const double* d4 = &t.der[(static_cast<size_t>(L.G) * kQ + 4) * nl];
+        const double* d5 = t.chi_der.data();
+        for (int j = 0; j < nu; ++j)
+          row[j] = w * (dv[q] * d3[j] + dg[q] * d4[j] + dc[q] * d5[j]) * rg[j];
+      }
+      verr = std::sqrt(ev2);
+    }
     for (int g = 1; g <= L.G; ++g) {
       const double v = V(g, 3), ga = V(g, 4);
       if (v < lim.v_lo) {
@@ -929,7 +1030,7 @@ SoloResult SolveSolo(const Scenario& sc, const Layout& L, int i, const std::arra
     res.error_m = err;
     // Hinges within half their margins (as a refinement repair accepts them).
     const bool hinges_ok = viol_v <= 0.5 * speed_margin_mps && viol_g <= 0.005;
-    if (err <= tol_m && hinges_ok) {
+    if (err <= tol_m && (!vgoal || verr <= vtol_mps) && hinges_ok) {
       res.converged = true;
       return res;
     }
@@ -1014,6 +1115,26 @@ ConstructResult Construct(const Scenario& sc, const ConstructSettings& cs) {
   // its place relative to the centre's end point (the UAVs are independent given the
   // centre, so they are solved on up to cs.threads threads, bit-identically).
   std::vector<Eigen::VectorXd> zs(L.N);
+  // With matched terminal velocities, every UAV also ends with one velocity vector: the
+  // UAVs' mean initial heading (the centre's if they cancel), at their mean initial speed.
+  const bool match = sc.terminal_velocity == TerminalVelocity::kMatch;
+  std::array<double, 3> vgoal{0, 0, 0};
+  if (match) {
+    double speed = 0;
+    std::array<double, 3> dir{0, 0, 0};
+    for (int i = 0; i < L.N; ++i) {
+      const std::array<double, 3> vi = VelocityVector(sc.uavs[i].initial);
+      speed += sc.uavs[i].initial.v / L.N;
+      for (int q = 0; q < 3; ++q) dir[q] += vi[q] / sc.uavs[i].initial.v;
+    }
+    double norm = std::hypot(dir[0], dir[1], dir[2]);
+    if (norm < 1e-6 * L.N) {
+      dir = VelocityVector(sc.uavs[L.centre].initial);
+      norm = std::hypot(dir[0], dir[1], dir[2]);
+    }
+    for (int q = 0; q < 3; ++q) vgoal[q] = speed * dir[q] / norm;
+    res.velocity_goal_mps = vgoal;
+  }
   // The seed's perturbation of the formation's placement, drawn once (per axis, a fraction
   // of the rms displacement at each dt_p).
   std::array<double, 3> dc{0, 0, 0};
@@ -1057,16 +1178,22 @@ ConstructResult Construct(const Scenario& sc, const ConstructSettings& cs) {
       const auto& off = sc.uavs[i].target_offset_m;
       const std::array<double, 3> goal{c[0] + off[0], c[1] + off[1], c[2] + off[2]};
       const std::array<double, 3>& p0 = ends[i];
-      // Homotopy on the goal: from the trim's own end point to the place, in equal steps
-      // (a long horizon makes the end point very nonlinear in the controls).
+      const std::array<double, 3> v0 = VelocityVector(sc.uavs[i].initial);  // the trim's
+      // Homotopy on the goal: from the trim's own end point (and velocity) to the place, in
+      // equal steps (a long horizon makes the end point very nonlinear in the controls).
       SoloResult s;
       for (int h = 1; h <= cs.homotopy_steps; ++h) {
         const double f = static_cast<double>(h) / cs.homotopy_steps;
         const std::array<double, 3> gh{p0[0] + f * (goal[0] - p0[0]), p0[1] + f * (goal[1] - p0[1]),
                                        p0[2] + f * (goal[2] - p0[2])};
+        const std::array<double, 3> vh{v0[0] + f * (vgoal[0] - v0[0]),
+                                       v0[1] + f * (vgoal[1] - v0[1]),
+                                       v0[2] + f * (vgoal[2] - v0[2])};
         const bool last = h == cs.homotopy_steps;
-        s = SolveSolo(sc, L, i, gh, dt, lo, rg, lim, cs.speed_margin_mps,
-                      last ? cs.tol_m : cs.stage_tol_m, cs.max_iterations, zs[i]);
+        s = SolveSolo(sc, L, i, gh, match ? &vh : nullptr, dt, lo, rg, lim, cs.speed_margin_mps,
+                      last ? cs.tol_m : cs.stage_tol_m,
+                      last ? cs.velocity_tol_mps : cs.stage_velocity_tol_mps, cs.max_iterations,
+                      zs[i]);
         iters[i] += s.iterations;
         if (!s.converged) break;
       }

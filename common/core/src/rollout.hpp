@@ -41,9 +41,11 @@ struct RolloutTotals {
   double exit_fraction = 0;
 };
 
-// x, y, z: the UAVs' final positions (m).
+// x, y, z: the UAVs' final positions (m); v, gamma, chi: their final speeds and angles
+// (used only with TerminalVelocity::kMatch).
 Objective FinishObjective(const Scenario& sc, const RolloutTotals& t, const double* x,
-                          const double* y, const double* z);
+                          const double* y, const double* z, const double* v, const double* gamma,
+                          const double* chi);
 
 // One lane of double: the scalar reference.
 struct ScalarLanes {
@@ -202,23 +204,31 @@ void Rollout(const Scenario& sc, const double* candidates, int count, Objective*
     V::Store(a_lm, last_comm);
     V::Store(a_fx, exit_fraction);
     V::StoreMask(a_alive, alive);
-    std::vector<double> fx(static_cast<std::size_t>(N) * W), fy(fx.size()), fz(fx.size());
+    std::vector<double> fx(static_cast<std::size_t>(N) * W), fy(fx.size()), fz(fx.size()),
+        fv(fx.size()), fg(fx.size()), fc(fx.size());
     for (int i = 0; i < N; ++i) {
       V::Store(fx.data() + i * W, s[i].x);
       V::Store(fy.data() + i * W, s[i].y);
       V::Store(fz.data() + i * W, s[i].z);
+      V::Store(fv.data() + i * W, s[i].v);
+      V::Store(fg.data() + i * W, s[i].gamma);
+      V::Store(fc.data() + i * W, s[i].chi);
     }
-    std::vector<double> px(N), py(N), pz(N);
+    std::vector<double> px(N), py(N), pz(N), pv(N), pg(N), pc(N);
     for (int l = 0; l < lanes; ++l) {
       for (int i = 0; i < N; ++i) {
         px[i] = fx[i * W + l];
         py[i] = fy[i * W + l];
         pz[i] = fz[i * W + l];
+        pv[i] = fv[i * W + l];
+        pg[i] = fg[i * W + l];
+        pc[i] = fc[i * W + l];
       }
       const RolloutTotals t{a_dt[l],         a_h[l],  static_cast<int>(a_steps[l]),
                             a_alive[l] != 0, a_sc[l], a_sm[l],
                             a_lc[l],         a_lm[l], a_alive[l] != 0 ? 0.0 : a_fx[l]};
-      out[g0 + l] = FinishObjective(sc, t, px.data(), py.data(), pz.data());
+      out[g0 + l] =
+          FinishObjective(sc, t, px.data(), py.data(), pz.data(), pv.data(), pg.data(), pc.data());
     }
   }
 }

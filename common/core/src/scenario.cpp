@@ -44,6 +44,8 @@ void Scenario::Validate() const {
   Gt("constraints.d_safe_m", d_safe_m, 0);
   Gt("constraints.d_comm_m", d_comm_m, d_safe_m, "constraints.d_safe_m");
   Gt("constraints.formation_tolerance_m", formation_tolerance_m, 0);
+  Gt("target.velocity_tolerance_mps", velocity_tolerance_mps, 0);
+  Le("target.velocity_tolerance_mps", velocity_tolerance_mps, 1e5);
 
   IntIn("cptd.segments", cptd.segments, 1, 10000);
   IntIn("cptd.substeps", cptd.substeps, 1, 100000);
@@ -58,6 +60,8 @@ void Scenario::Validate() const {
   Ge("objective.sigma2", objective.sigma2, 0);
   Ge("objective.sigma3", objective.sigma3, 0);
   Gt("objective.length_unit_m", objective.length_unit_m, 0);
+  Gt("objective.velocity_weight_s", objective.velocity_weight_s, 0);
+  Le("objective.velocity_weight_s", objective.velocity_weight_s, 1e6);
   Gt("objective.model_limits.v_min_mps", objective.limits.v_min_mps, 0);
   Gt("objective.model_limits.gamma_max_deg", objective.limits.gamma_max_rad * kRadToDeg, 0);
   Lt("objective.model_limits.gamma_max_deg", objective.limits.gamma_max_rad * kRadToDeg, 90);

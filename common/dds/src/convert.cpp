@@ -65,6 +65,8 @@ msg::EvalProblem_ ProblemToMsg(const Scenario& s, std::uint32_t job_id, Kernel k
   m.gamma_max_rad(s.objective.limits.gamma_max_rad);
   m.nonphysical_mode(s.objective.nonphysical_mode == NonphysicalMode::kFlat ? 0 : 1);
   m.nonphysical_penalty(s.objective.nonphysical_penalty);
+  m.terminal_velocity(s.terminal_velocity == TerminalVelocity::kFree ? 0 : 1);
+  m.velocity_weight_s(s.objective.velocity_weight_s);
   return m;
 }
 
@@ -85,6 +87,11 @@ Scenario ProblemFromMsg(const msg::EvalProblem_& m) {
     throw std::invalid_argument(
         "problem: nonphysical_mode = " + std::to_string(m.nonphysical_mode()) +
         ": must be 0 (flat) or 1 (graded)");
+  }
+  if (m.terminal_velocity() > 1) {
+    throw std::invalid_argument(
+        "problem: terminal_velocity = " + std::to_string(m.terminal_velocity()) +
+        ": must be 0 (free) or 1 (match)");
   }
   Scenario s;
   s.name = m.name();
@@ -114,6 +121,9 @@ Scenario ProblemFromMsg(const msg::EvalProblem_& m) {
   s.objective.nonphysical_mode =
       m.nonphysical_mode() == 0 ? NonphysicalMode::kFlat : NonphysicalMode::kGraded;
   s.objective.nonphysical_penalty = m.nonphysical_penalty();
+  s.terminal_velocity =
+      m.terminal_velocity() == 0 ? TerminalVelocity::kFree : TerminalVelocity::kMatch;
+  s.objective.velocity_weight_s = m.velocity_weight_s();
   s.Validate();
   return s;
 }

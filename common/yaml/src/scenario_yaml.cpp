@@ -71,6 +71,16 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
     const auto t = target.RealsAt(offsets[i], "offsets_m[" + std::to_string(i) + "]", 3);
     s.uavs[i].target_offset_m = {t[0], t[1], t[2]};
   }
+  if (const auto v = target.OptionalStr("velocity")) {
+    if (*v == "free")
+      s.terminal_velocity = TerminalVelocity::kFree;
+    else if (*v == "match")
+      s.terminal_velocity = TerminalVelocity::kMatch;
+    else
+      target.Fail("velocity", "= '" + *v + "': must be free or match");
+  }
+  if (target.Has("velocity_tolerance_mps"))
+    s.velocity_tolerance_mps = target.Real("velocity_tolerance_mps");
   target.Finish();
 
   auto k = r.Map("cptd");
@@ -88,6 +98,7 @@ Scenario Parse(const YAML::Node& root, detail::SourceMap& src) {
   s.objective.sigma2 = o.Real("sigma2");
   s.objective.sigma3 = o.Real("sigma3");
   s.objective.length_unit_m = o.Real("length_unit_m");
+  if (o.Has("velocity_weight_s")) s.objective.velocity_weight_s = o.Real("velocity_weight_s");
   auto lim = o.Map("model_limits");
   s.objective.limits.v_min_mps = lim.Real("v_min_mps");
   s.objective.limits.gamma_max_rad = lim.Real("gamma_max_deg") * kDeg;

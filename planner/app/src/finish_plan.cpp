@@ -174,7 +174,10 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
 nlohmann::json CertificateToJson(const Scenario& s, const Certificate& c) {
   nlohmann::json errors = nlohmann::json::array();
   for (std::size_t i = 0; i < c.terminal_error_m.size(); ++i) {
-    errors.push_back({{"uav", s.uavs[i].id}, {"terminal_error_m", c.terminal_error_m[i]}});
+    nlohmann::json e = {{"uav", s.uavs[i].id}, {"terminal_error_m", c.terminal_error_m[i]}};
+    if (i < c.terminal_velocity_error_mps.size())
+      e["terminal_velocity_error_mps"] = c.terminal_velocity_error_mps[i];
+    errors.push_back(e);
   }
   return {{"passed", c.passed()},
           {"feasible", c.feasible()},
@@ -183,6 +186,9 @@ nlohmann::json CertificateToJson(const Scenario& s, const Certificate& c) {
           {"steps_per_segment", c.steps_per_segment},
           {"max_terminal_error_m", c.max_terminal_error_m},
           {"tolerance_m", c.tolerance_m},
+          {"terminal_velocity", c.velocity_match ? "match" : "free"},
+          {"max_terminal_velocity_error_mps", c.max_terminal_velocity_error_mps},
+          {"velocity_tolerance_mps", c.velocity_tolerance_mps},
           {"terminal_errors", errors},
           {"min_pair_distance_m", c.min_pair_m},
           {"min_pair_uavs", {c.min_pair_uavs[0], c.min_pair_uavs[1]}},
@@ -213,6 +219,7 @@ nlohmann::json RefineToJson(const RefineResult& r) {
           {"continuation_tries", r.continuation_tries},
           {"start_formation_error_m", r.start_formation_error_m},
           {"max_formation_error_m", r.max_formation_error_m},
+          {"max_velocity_error_mps", r.max_velocity_error_mps},
           {"wall_s", r.wall_s}};
 }
 
@@ -254,6 +261,13 @@ std::string DescribeFinishedPlan(const Scenario& s, const FinishedPlan& f) {
                 c.max_terminal_error_m, c.tolerance_m, c.min_pair_m, c.max_pair_m, s.d_safe_m,
                 s.d_comm_m);
   out += b;
+  if (c.velocity_match) {
+    std::snprintf(b, sizeof b,
+                  "terminal velocities matched: worst |V_i - V_centre| %.4g m/s (tolerance %.4g "
+                  "m/s): the formation flies on as one after arrival\n",
+                  c.max_terminal_velocity_error_mps, c.velocity_tolerance_mps);
+    out += b;
+  }
   if (!c.passed()) out += "certificate failure: " + c.failure(s) + "\n";
   return out;
 }

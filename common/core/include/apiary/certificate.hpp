@@ -37,16 +37,26 @@ struct Certificate {
   double max_terminal_error_m = 0;       // worst UAV
   double min_pair_m = 0;  // lower bound of every pair distance over [0, T] (continuous time)
   double max_pair_m = 0;  // upper bound of every pair distance over [0, T]
-  int min_pair_uavs[2] = {0, 0};      // the ids of the closest pair
-  double min_pair_time_s = 0;         // ... and when
-  double tolerance_m = 0;             // the scenario's formation tolerance
+  int min_pair_uavs[2] = {0, 0};  // the ids of the closest pair
+  double min_pair_time_s = 0;     // ... and when
+  double tolerance_m = 0;         // the scenario's formation tolerance
+  // Per UAV |V_i - V_m| at T (m/s), always measured; required within
+  // velocity_tolerance_mps only when the scenario matches terminal velocities.
+  std::vector<double> terminal_velocity_error_mps;
+  double max_terminal_velocity_error_mps = 0;
+  bool velocity_match = false;        // the scenario's TerminalVelocity::kMatch
+  double velocity_tolerance_mps = 0;  // the scenario's velocity tolerance
   double d_safe_m = 0, d_comm_m = 0;  // the scenario's constraints
   Objective objective;                // J and its parts on the reference grid
 
   // In the model, controls in bounds, d_safe <= every pair distance <= d_comm.
   bool feasible() const;
-  // Feasible and every UAV within the tolerance of its place.
-  bool passed() const { return feasible() && max_terminal_error_m <= tolerance_m; }
+  // Feasible, every UAV within the tolerance of its place and (with matched terminal
+  // velocities) within the velocity tolerance of the centre's velocity.
+  bool passed() const {
+    return feasible() && max_terminal_error_m <= tolerance_m &&
+           (!velocity_match || max_terminal_velocity_error_mps <= velocity_tolerance_mps);
+  }
   // "" when passed, else the broken conditions with their numbers.
   std::string failure(const Scenario& s) const;
 };

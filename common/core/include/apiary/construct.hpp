@@ -8,7 +8,8 @@
 // needs the least squared displacement (its centre at the mean of trim end point - target
 // offset; the seed moves it); then every UAV, the centre too, is solved alone for its place
 // (3 residuals, its 3 n_p controls: projected, damped minimum-norm Levenberg-Marquardt from
-// its trim, with its speed and flight-path hinges and a homotopy on the goal). dt_p is the
+// its trim, with its speed and flight-path hinges and a homotopy on the goal; with matched
+// terminal velocities 3 more, for one common velocity). dt_p is the
 // least (to a factor) at which every UAV converges, times `dt_factor` for room. The pair
 // constraints are left to the refinement stage (refine.hpp), which repairs the start at its
 // T and then lowers T: Construct is its start.
@@ -16,6 +17,7 @@
 // Implemented in refine.cpp, beside the refinement's rollouts and hinges it reuses.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -26,16 +28,21 @@
 namespace apiary {
 
 struct ConstructSettings {
-  double h_max_s = 0.5;          // largest RK4 step of the construction grid (s); RK4 on
-                                 // the speed equation is unstable above ~2 s at 200 m/s
-  double tol_m = 1.0;            // a UAV converged within this of its place (m)
-  int max_iterations = 40;       // LM iterations per UAV solve and homotopy step
-  int homotopy_steps = 8;        // the goal moved from the trim's end point in this many steps
-  double stage_tol_m = 100;      // an intermediate homotopy step converged within this (m)
+  double h_max_s = 0.5;      // largest RK4 step of the construction grid (s); RK4 on
+                             // the speed equation is unstable above ~2 s at 200 m/s
+  double tol_m = 1.0;        // a UAV converged within this of its place (m)
+  int max_iterations = 40;   // LM iterations per UAV solve and homotopy step
+  int homotopy_steps = 8;    // the goal moved from the trim's end point in this many steps
+  double stage_tol_m = 100;  // an intermediate homotopy step converged within this (m)
+  // With matched terminal velocities (Scenario::terminal_velocity), each UAV is also solved
+  // for the common velocity (ConstructResult::velocity_goal_mps) within these (m/s).
+  double velocity_tol_mps = 0.1;
+  double stage_velocity_tol_mps = 10;
   double dt_start_s = 4;         // the least dt_p is searched up from here ...
   double grow = 1.5;             // ... by this factor to the first success, then
   int bisections = 4;            // bisected this many times
-  double dt_factor = 1.15;       // the start's dt_p = least dt_p * this
+  double dt_factor = 1.5;        // the start's dt_p = least dt_p * this (the first rung
+                                 // of the planner's ladder, app::kConstructDtFactors)
   double speed_margin_mps = 10;  // hinge v >= v_min + margin
   double gamma_limit_rad = 1.3;  // hinge |gamma| <= min(limit, gamma_max - 0.01)
   int threads = 1;               // UAV solves in parallel (the result does not depend on it)
@@ -55,7 +62,10 @@ struct ConstructResult {
   double dt_min_s = 0;    // the least dt_p found at which every UAV converged
   int tries = 0;          // dt_p values tried
   int lm_iterations = 0;  // of the solves at the returned dt_p
-  double wall_s = 0;      // informational only
+  // With matched terminal velocities: the velocity every UAV was solved for (the mean
+  // initial heading at the mean initial speed); zero otherwise.
+  std::array<double, 3> velocity_goal_mps{0, 0, 0};
+  double wall_s = 0;  // informational only
 };
 
 ConstructResult Construct(const Scenario& scenario, const ConstructSettings& settings);

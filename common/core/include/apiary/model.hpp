@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 
 #include "apiary/dynamics.hpp"
 
@@ -46,6 +47,16 @@ struct ControlBounds {
 // Time derivative of the state (Eqs. 1-6). Valid only while v > 0 and |gamma| < pi/2;
 // callers check the model limits (dynamics::InsideModel).
 UavState StateDerivative(const UavState& s, const Control& u, const Airframe& a);
+
+// The velocity vector (m/s) of speed v, flight-path angle gamma and heading chi: the
+// position rates of Eqs. 1-3.
+inline std::array<double, 3> VelocityVector(double v, double gamma, double chi) {
+  const double cg = std::cos(gamma);
+  return {v * cg * std::cos(chi), v * cg * std::sin(chi), v * std::sin(gamma)};
+}
+inline std::array<double, 3> VelocityVector(const UavState& s) {
+  return VelocityVector(s.v, s.gamma, s.chi);
+}
 
 // One classic fourth-order Runge-Kutta step of length h (s) with constant control.
 UavState Rk4Step(const UavState& s, const Control& u, const Airframe& a, double h);

@@ -16,7 +16,8 @@ struct Objective {
   double J = 0;                  // the objective minimised (Eq. 22)
   double J1 = 0;                 // collision penalty integral (length_unit * s)
   double J2 = 0;                 // communication penalty integral (length_unit * s)
-  double J3 = 0;                 // terminal formation error (length_unit^2)
+  double J3 = 0;                 // terminal formation error (length_unit^2; with matched
+                                 // terminal velocities also |tau dV|^2, scenario.hpp)
   double T = 0;                  // manoeuvre time n_p * dt_p (s)
   bool in_model = true;          // the rollout never left the model limits
   double time_in_model_s = 0;    // how long it stayed inside them

@@ -3,7 +3,8 @@
 //
 //   1. Grid: RK4 with k = ceil(dt_p0 / h_max) steps per segment, fixed for the whole stage
 //      (h = dt_p / k <= h_max while T only goes down).
-//   2. Residuals: terminal formation (p_i(T) - p_m(T) - r_i) / L, i != m, and hinge residuals
+//   2. Residuals: terminal formation (p_i(T) - p_m(T) - r_i) / L, i != m (with matched
+//      terminal velocities also tau (V_i(T) - V_m(T)) / L, scenario.hpp), and hinge residuals
 //      of the path constraints (with margins) at every grid point: pair distances in
 //      [d_safe + m, d_comm - m], v >= v_min + m_v, |gamma| <= gamma_limit. Exact Jacobian by
 //      forward-mode AD (Eigen::AutoDiffScalar) of apiary::dynamics, per UAV over its 3 n_p + 1
@@ -38,6 +39,11 @@ struct RefineSettings {
   double formation_tol_m = 0.01;  // accepted terminal error per UAV, refinement grid (m)
   double repair_tol_m = 0.001;    // an LM repair aims at this formation error (m)
   double fine_check_tol_m = 1.0;  // accepted terminal error on the 2x finer grid (m)
+  // With matched terminal velocities (Scenario::terminal_velocity): the same three levels
+  // for |V_i - V_m| at T (m/s); the velocity residuals are tau (V_i - V_m) / 1 km.
+  double velocity_tol_mps = 0.01;
+  double repair_velocity_tol_mps = 0.001;
+  double fine_velocity_tol_mps = 1.0;
   // Counts (the only stop criteria).
   int max_lm_per_repair = 25;     // LM iterations (Jacobians) per repair
   int max_lm_start_repair = 200;  // ... for the repair of the start at its own T
@@ -92,6 +98,7 @@ struct RefineResult {
   int continuation_tries = 0;  // tried decreases
   double T_start = 0, T_end = 0;
   double max_formation_error_m = 0;       // of x, on the refinement grid
+  double max_velocity_error_mps = 0;      // of x, worst |V_i - V_m| at T, refinement grid
   double fine_formation_error_m = 0;      // of x, on the grid twice as fine
   double start_formation_error_m = 0;     // of x0, on the refinement grid
   double min_pair_m = 0, max_pair_m = 0;  // of x, all pairs, all grid points

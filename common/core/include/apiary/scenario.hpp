@@ -54,10 +54,20 @@ struct ObjectiveSettings {
   double sigma2 = 1e7;          // weight of J2 (communication)
   double sigma3 = 1e5;          // weight of J3 (terminal formation)
   double length_unit_m = 1000;  // J1, J2 in (unit * s), J3 in unit^2; the paper's km
+  // With TerminalVelocity::kMatch, J3 also sums |tau (V_i - V_m)|^2 (V the velocity vector):
+  // a velocity error counts as the distance it opens in tau = velocity_weight_s seconds.
+  double velocity_weight_s = 10;
   ModelLimits limits;
   NonphysicalMode nonphysical_mode = NonphysicalMode::kFlat;
   double nonphysical_penalty = 1e15;
 };
+
+// What the plan asks of the terminal velocities. The paper's problem asks nothing (kFree):
+// a formation whose UAVs arrive with different velocities drifts apart while it holds after
+// arrival. kMatch (Apiary's extension) asks every UAV to end with the centre UAV's velocity
+// vector, so the formation flies on as one: J3 gains the velocity term, the refinement
+// meets it exactly, and the certificate requires it within velocity_tolerance_mps.
+enum class TerminalVelocity { kFree, kMatch };
 
 struct Scenario {
   std::string name;
@@ -68,6 +78,10 @@ struct Scenario {
   double d_comm_m = 45000;
   // A plan passes its certificate only with every UAV within this distance of its place (m).
   double formation_tolerance_m = 1.0;
+  TerminalVelocity terminal_velocity = TerminalVelocity::kFree;
+  // With kMatch, a plan passes its certificate only with every UAV's velocity vector within
+  // this of the centre UAV's at T (m/s).
+  double velocity_tolerance_mps = 1.0;
   int centre_index = 0;  // index into uavs of the formation's centre UAV m
   std::vector<UavSpec> uavs;
   CptdSettings cptd;
