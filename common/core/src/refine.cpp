@@ -132,6 +132,21 @@ bool RolloutT(const Scenario& sc, const Layout& L, int i, const double* local, U
   return std::isfinite(out.chi_end);
 }
 
+// A UAV's terminal velocity vector V = v (cos g cos c, cos g sin c, sin g) and its partials
+// by v, gamma and chi (the matched-velocity residuals of the refinement and the solo solve).
+struct TerminalVel {
+  double val[3], dv[3], dg[3], dc[3];
+};
+TerminalVel TerminalVelocityOf(const UavTraj& t, int G) {
+  const double v = t.val[static_cast<size_t>(G) * kQ + 3];
+  const double ga = t.val[static_cast<size_t>(G) * kQ + 4], ch = t.chi_end;
+  const double cg = std::cos(ga), sg = std::sin(ga), cc = std::cos(ch), sc = std::sin(ch);
+  return {{v * cg * cc, v * cg * sc, v * sg},
+          {cg * cc, cg * sc, sg},
+          {-v * sg * cc, -v * sg * sc, v * cg},
+          {-v * cg * sc, v * cg * cc, 0}};
+}
+
 bool RolloutUav(const Scenario& sc, const Layout& L, int i, const double* local, UavTraj& out,
                 bool with_der) {
   if (!with_der)
@@ -254,27 +269,16 @@ System Build(const Scenario& sc, const Layout& L, const Limits& lim, const Eigen
   if (sc.terminal_velocity == TerminalVelocity::kMatch) {
     // tau (V_i - V_m) / L: a velocity error weighs as the distance it opens in tau seconds.
     const double w = sc.objective.velocity_weight_s / kL;
-    struct Vel {
-      double val[3], dv[3], dg[3], dc[3];
-    };
-    auto vel = [&](int i) {
-      const double v = V(i, G, 3), ga = V(i, G, 4), ch = t[i].chi_end;
-      const double cg = std::cos(ga), sg = std::sin(ga), cc = std::cos(ch), sc_ = std::sin(ch);
-      return Vel{{v * cg * cc, v * cg * sc_, v * sg},
-                 {cg * cc, cg * sc_, sg},
-                 {-v * sg * cc, -v * sg * sc_, v * cg},
-                 {-v * cg * sc_, v * cg * cc, 0}};
-    };
     auto add_chi = [&](double* row, int i, double wc) {
       const double* d = t[i].chi_der.data();
       for (int p = 0; p < L.np; ++p)
         for (int c = 0; c < 3; ++c) row[L.col(i, p, c)] += wc * d[3 * p + c];
       row[L.dt_col()] += wc * d[nl - 1];
     };
-    const Vel vm = vel(m);
+    const TerminalVel vm = TerminalVelocityOf(t[m], G);
     for (int i = 0; i < L.N; ++i) {
       if (i == m) continue;
-      const Vel vi = vel(i);
+      const TerminalVel vi = TerminalVelocityOf(t[i], G);
       double e2 = 0;
       for (int q = 0; q < 3; ++q) {
         const double e = vi.val[q] - vm.val[q];
@@ -980,14 +984,10 @@ SoloResult SolveSolo(const Scenario& sc, const Layout& L, int i, const std::arra
     verr = 0;
     if (vgoal) {
       const double w = sc.objective.velocity_weight_s / kL;
-      const double v = V(L.G, 3), ga = V(L.G, 4), ch = t.chi_end;
-      const double cg = std::cos(ga), sg = std::sin(ga), cc = std::cos(ch), sc_ = std::sin(ch);
-      const double val[3] = {v * cg * cc, v * cg * sc_, v * sg};
-      const double dv[3] = {cg * cc, cg * sc_, sg}, dg[3] = {-v * sg * cc, -v * sg * sc_, v * cg},
-                   dc[3] = {-v * cg * sc_, v * cg * cc, 0};
+      const TerminalVel tv = TerminalVelocityOf(t, L.G);
       double ev2 = 0;
       for (int q = 0; q < 3; ++q) {
-        const double e = val[q] - (*vgoal)[q];
+        const double e = tv.val[q] - (*vgoal)[q];
         ev2 += e * e;
         rv.push_back(w * e);
         rows.resize(rows.size() + nu, 0.0);
@@ -997,7 +997,7 @@ SoloResult SolveSolo(const Scenario& sc, const Layout& L, int i, const std::arra
         const double* d4 = &t.der[(static_cast<size_t>(L.G) * kQ + 4) * nl];
         const double* d5 = t.chi_der.data();
         for (int j = 0; j < nu; ++j)
-          row[j] = w * (dv[q] * d3[j] + dg[q] * d4[j] + dc[q] * d5[j]) * rg[j];
+          row[j] = w * (tv.dv[q] * d3[j] + tv.dg[q] * d4[j] + tv.dc[q] * d5[j]) * rg[j];
       }
       verr = std::sqrt(ev2);
     }
