@@ -76,6 +76,11 @@ TEST(StationJson, TheHeaderDescribesEveryRecordKind) {
   EXPECT_EQ(s["centre_uav_id"], 3);
   EXPECT_EQ(s["uavs"].size(), 5u);
   EXPECT_EQ(s["uavs"][0]["target_offset_m"].size(), 3u);
+  EXPECT_EQ(s["terminal_velocity"], "free");
+  const Json m =
+      ScenarioJson(LoadScenarioFile(APIARY_SOURCE_DIR "/config/scenarios/paper_v5_match.yaml"));
+  EXPECT_EQ(m["terminal_velocity"], "match");
+  EXPECT_EQ(m["velocity_tolerance_mps"], 1.0);
 }
 
 }  // namespace

@@ -80,6 +80,8 @@ Json ScenarioJson(const Scenario& s) {
           {"d_safe_m", s.d_safe_m},
           {"d_comm_m", s.d_comm_m},
           {"formation_tolerance_m", s.formation_tolerance_m},
+          {"terminal_velocity", s.terminal_velocity == TerminalVelocity::kMatch ? "match" : "free"},
+          {"velocity_tolerance_mps", s.velocity_tolerance_mps},
           {"centre_uav_id", s.uavs.at(static_cast<std::size_t>(s.centre_index)).id},
           {"uavs", uavs},
           {"bounds",

@@ -19,7 +19,8 @@
 //      runs out.
 //   5. Polish: the least-T point re-repaired at its T on a finer grid (h <= polish_h_max_s).
 //   6. Acceptance: the result is checked against every constraint (no margins) on its grid
-//      and on a grid twice as fine; never worse than the start (else x0 unchanged).
+//      and on a grid twice as fine (with matched terminal velocities, |V_i - V_m| too);
+//      never worse than the start (else x0 unchanged).
 // Every stop is by a count: the result is bit-identical run to run, whatever `threads`.
 // No output.
 #pragma once
