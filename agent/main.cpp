@@ -9,6 +9,7 @@
 #include "apiary/check.hpp"
 #include "apiary/config.hpp"
 #include "apiary/process/log_sink.hpp"
+#include "apiary/process/parse_command_line.hpp"
 #include "apiary/process/signals.hpp"
 
 int main(int argc, char** argv) {
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   CLI::App app{"apiary-agent - one simulated UAV that flies Apiary plans over DDS"};
   AgentOptions o;
   RegisterAgentOptions(app, o);
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-agent")) return *code;
   // Before the DDS participant exists, so that every thread it starts inherits it.
   if (o.nice > 0 && setpriority(PRIO_PROCESS, 0, o.nice) != 0) {
     std::perror("apiary-agent: warning: --nice");

@@ -10,12 +10,14 @@
 add_library(apiary_app app/src/result_json.cpp app/src/finish_plan.cpp app/src/progress.cpp app/src/run_options.cpp app/src/bench_support.cpp
             app/src/runs.cpp)
 target_include_directories(apiary_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
+target_compile_definitions(apiary_app PRIVATE APIARY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(apiary_app PUBLIC apiary_core apiary_yaml nlohmann_json::nlohmann_json CLI11::CLI11
                       PRIVATE apiary_warnings)
 
 add_executable(apiary apiary/main.cpp apiary/plan_command.cpp apiary/functions_command.cpp
                apiary/bench_command.cpp apiary/compare_command.cpp apiary/reproduce_command.cpp
-               apiary/reproduce_formation.cpp)
+               apiary/reproduce_formation.cpp apiary/plan_file_commands.cpp
+               apiary/scenario_commands.cpp)
 target_link_libraries(apiary PRIVATE apiary_app apiary_process CLI11::CLI11 apiary_warnings)
 target_compile_definitions(apiary PRIVATE APIARY_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
                                           APIARY_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

@@ -233,9 +233,18 @@ def draw_controls(axes, plan, info, cols):
 
 def summary_line(plan):
     o = plan["objective"]
+    # Never "feasible" or "certified" above a plan that misses the formation: feasible
+    # means only J1 = J2 = 0 (docs/objective.md); a search-model plan is not a result.
+    err = o["formation_error_m"]
+    cert = plan.get("certificate")
+    if cert is not None:
+        verdict = "certified" if cert["passed"] else f"NOT CERTIFIED ({cert['failure']})"
+    else:
+        verdict = ("search model only, not certified" if err <= 1.0 else
+                   f"NOT REACHED: {err / 1000:.3g} km from the formation (search model)")
     return (f"{plan['optimizer']} seed {plan['seed']}: J = {o['J']:.4g}, T = {o['T']:.1f} s, "
-            f"formation error {o['formation_error_m']:.3g} m, "
-            f"{'feasible' if o['feasible'] else 'infeasible'}")
+            f"formation error {err:.3g} m, "
+            f"pairs {'inside' if o['feasible'] else 'outside'} [d_safe, d_comm]; {verdict}")
 
 
 def plot_plan_figures(d, out_dir, written):

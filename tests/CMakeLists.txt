@@ -43,9 +43,13 @@ add_test(NAME cli_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_roundtrip.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_roundtrip PROPERTIES TIMEOUT 120)
 
+add_test(NAME plan_export
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_export.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
+set_tests_properties(plan_export PROPERTIES TIMEOUT 120)
+
 # Multi-process DDS integration tests: loopback only, one domain each, bounded in time.
 add_executable(apiary-inject dds/inject_main.cpp)
-target_link_libraries(apiary-inject PRIVATE apiary_dds apiary_yaml CLI11::CLI11 apiary_warnings)
+target_link_libraries(apiary-inject PRIVATE apiary_dds apiary_yaml apiary_process CLI11::CLI11 apiary_warnings)
 set(APIARY_SWARM_CASES demo workers kill restart missing inject request forge secure revision closedloop
     lost)
 # Domains <= 100 keep the RTPS ports below Linux's ephemeral range (32768+), see docs/dds.md.

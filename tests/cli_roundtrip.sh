@@ -8,22 +8,76 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
+# A plan that fails its certificate (3 cycles cannot reach the V): exit 3, NOT CERTIFIED
+# first, no "certified"/"feasible" wording, and the file says so.
+rc=0
 "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles 3 --seed 5 --threads 2 \
-  --output "$tmp/plan.json" > "$tmp/plan.txt"
-grep -q "feasible:" "$tmp/plan.txt" || fail "plan printed no summary"
-"$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" --candidate "$tmp/plan.json" > "$tmp/eval.json"
+  --output "$tmp/plan.json" > "$tmp/plan.txt" 2> "$tmp/plan.err" || rc=$?
+[ "$rc" -eq 3 ] || { cat "$tmp/plan.txt" "$tmp/plan.err"; fail "a failed plan exited $rc (want 3)"; }
+head -1 "$tmp/plan.txt" | grep -q "^NOT CERTIFIED: " || fail "the output does not lead with NOT CERTIFIED"
+grep -q "  hint: " "$tmp/plan.txt" || fail "no hint for the failed plan"
+grep -qi "(certified)\|feasible" "$tmp/plan.txt" && { cat "$tmp/plan.txt"; fail "certified/feasible wording on a failed plan"; }
+grep -q "^apiary: NOT CERTIFIED: " "$tmp/plan.err" || fail "no NOT CERTIFIED line on stderr"
+rc=0
+"$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" --candidate "$tmp/plan.json" \
+  --json > "$tmp/eval.json" || rc=$?
+[ "$rc" -eq 3 ] || fail "evaluate of a failed plan exited $rc (want 3)"
 /usr/bin/python3 - "$tmp/plan.json" "$tmp/eval.json" <<'PY'
 import json, sys
 plan = json.load(open(sys.argv[1])); ev = json.load(open(sys.argv[2]))
+assert plan["status"] == "not_certified" and ev["certified"] is False
+assert ev["verdict"].startswith("NOT CERTIFIED: ")
 # The plan's objective is its certificate's; evaluate certifies the same vector again.
 assert plan["objective"] == ev["certificate"]["objective"], (plan["objective"], ev)
+assert plan["objective"] == ev["objective"]
 assert plan["certificate"] == ev["certificate"], (plan["certificate"], ev["certificate"])
+assert list(ev)[:4] == ["certified", "verdict", "warnings", "certificate"], list(ev)
+# The run is recorded: the seed asked for, the starts, the chosen one, the version.
+run = plan["run"]
+assert run["seed"] == 5 and run["optimizer"] == "best" and run["chosen_start"] >= 1, run
+assert len(run["starts"]) == run["searched_starts"] + run["constructed_starts"], run
+assert run["version"], run
 print("evaluate reproduced the certified J =", ev["certificate"]["objective"]["J"])
 PY
+# Text mode leads with the verdict; the search model's numbers are labelled.
+"$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" --candidate "$tmp/plan.json" \
+  > "$tmp/eval.txt" || true
+head -1 "$tmp/eval.txt" | grep -q "^NOT CERTIFIED: " || fail "evaluate does not lead with NOT CERTIFIED"
+grep -q "^search model only (20 RK4 steps per segment, the optimiser's own; not a result):" \
+  "$tmp/eval.txt" || fail "search-model numbers not labelled"
+# Against another scenario: a warning.
+"$apiary" evaluate --scenario "$src/config/scenarios/line5.yaml" --candidate "$tmp/plan.json" \
+  > /dev/null 2> "$tmp/other.err" || true
+grep -q "apiary: warning: the plan was made for scenario 'paper_v5', not 'line5'" "$tmp/other.err" \
+  || { cat "$tmp/other.err"; fail "no warning for another scenario"; }
+# A FIFO is refused, not waited on.
+mkfifo "$tmp/fifo.json"
+rc=0
+timeout 20 "$apiary" evaluate --scenario "$src/config/scenarios/paper_v5.yaml" \
+  --candidate "$tmp/fifo.json" > /dev/null 2> "$tmp/fifo.err" || rc=$?
+[ "$rc" -eq 1 ] || fail "a FIFO candidate: exit $rc (want 1; 124 is a hang)"
+grep -q "is not a regular file" "$tmp/fifo.err" || fail "no clear FIFO error"
+
+# validate and init: a template that loads; every problem listed; exit 0/1.
+"$apiary" init "$tmp/new.yaml" > /dev/null
+"$apiary" validate "$tmp/new.yaml" "$src/config/scenarios/paper_v5.yaml" > "$tmp/val.txt" \
+  || { cat "$tmp/val.txt"; fail "the template or paper_v5 is not valid"; }
+"$apiary" init "$tmp/new.yaml" > /dev/null 2>&1 && fail "init replaced a file without --force"
+sed -e 's/d_comm_m: 45000 /d_com_m: 45000 /' -e 's/speed_mps: 200, heading_deg: 90}/speed_mps: 0.5, heading_deg: 90}/' \
+  "$tmp/new.yaml" > "$tmp/typo.yaml"
+grep -q "d_com_m" "$tmp/typo.yaml" || fail "the typo edit did not apply"
+rc=0
+"$apiary" validate "$tmp/typo.yaml" > "$tmp/val.txt" 2>&1 || rc=$?
+[ "$rc" -eq 1 ] || fail "validate of a bad file exited $rc (want 1)"
+grep -q "constraints.d_com_m is not a known key of constraints: did you mean constraints.d_comm_m?" \
+  "$tmp/val.txt" || { cat "$tmp/val.txt"; fail "no typo suggestion"; }
+sed -e 's/speed_mps: 200, heading_deg: 90}/speed_mps: 0.5, heading_deg: 90}/' "$tmp/new.yaml" > "$tmp/slow.yaml"
+"$apiary" validate "$tmp/slow.yaml" > "$tmp/val.txt" 2>&1 || true
+[ "$(grep -c 'speed_mps = 0.5: must be >' "$tmp/val.txt")" -eq 5 ] || { cat "$tmp/val.txt"; fail "not every broken rule listed"; }
 
 # Same seed, same plan, whatever the thread count.
 "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles 3 --seed 5 --threads 1 \
-  --output "$tmp/plan1.json" > /dev/null
+  --output "$tmp/plan1.json" > /dev/null 2>&1 || [ $? -eq 3 ]
 /usr/bin/python3 - "$tmp/plan.json" "$tmp/plan1.json" <<'PY'
 import json, sys
 a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
@@ -53,6 +107,12 @@ expect_error() {  # expect_error "message part" cmd...
 expect_error "--optimizer = 'sa': must be one of" \
   "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --optimizer sa
 expect_error "--cycles" "$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles -3
+# A bad command line: one line, exit 2.
+rc=0
+"$apiary" plan --scenario "$src/config/scenarios/paper_v5.yaml" --cycles -3 > /dev/null 2> "$tmp/err" || rc=$?
+[ "$rc" -eq 2 ] || fail "a bad flag exited $rc (want 2)"
+[ "$(wc -l < "$tmp/err")" -eq 1 ] || { cat "$tmp/err"; fail "the parser error is not one line"; }
+grep -q "^apiary: error: .*(see apiary --help)$" "$tmp/err" || { cat "$tmp/err"; fail "not the one-line form"; }
 sed 's/segments: 5 /segments: 0 /' "$src/config/scenarios/paper_v5.yaml" > "$tmp/bad.yaml"
 expect_error "bad.yaml:58: cptd.segments = 0: must lie in [1, 10000]" \
   "$apiary" plan --scenario "$tmp/bad.yaml"
@@ -106,5 +166,5 @@ expect_error "airframe.gravity_mps2 = '9999999999999999999999999999999999999999.
 [ "$(wc -c < "$tmp/err")" -lt 400 ] || fail "the error echoes the 3000-digit value"
 "$apiary" functions --function ackley --optimizer abc --dim 5 --cycles 20 > "$tmp/f.txt"
 grep -q "abc on ackley" "$tmp/f.txt" || fail "functions printed no summary"
-for sub in plan evaluate functions bench; do "$apiary" $sub --help > /dev/null; done
+for sub in plan evaluate validate init export plot functions bench; do "$apiary" $sub --help > /dev/null; done
 echo "cli round trip: ok"

@@ -101,8 +101,91 @@ TEST(ScenarioRules, MissingKeyNamesFileLineAndField) {
 
 TEST(ScenarioRules, UnknownKeyIsAnError) {
   EXPECT_EQ(ScenarioError(Edit(V5(), "  d_safe_m: 5000\n", "  d_safe_m: 5000\n  d_safe_km: 5\n")),
-            "v5.yaml:17: constraints.d_safe_km is not a known key of constraints (see "
-            "docs/configuration.md)");
+            "v5.yaml:17: constraints.d_safe_km is not a known key of constraints: did you mean "
+            "constraints.d_safe_m? (docs/configuration.md)");
+  // Far from every key: the keys are listed.
+  EXPECT_EQ(ScenarioError(Edit(V5(), "  d_safe_m: 5000\n", "  d_safe_m: 5000\n  zzzzzzzz: 5\n")),
+            "v5.yaml:17: constraints.zzzzzzzz is not a known key of constraints: the keys are "
+            "d_safe_m, d_comm_m, formation_tolerance_m (docs/configuration.md)");
+}
+
+TEST(ScenarioRules, ATypoIsReportedAsATypoNotAsAMissingKey) {
+  EXPECT_EQ(ScenarioError(Edit(V5(), "  d_comm_m: 45000", "  d_com_m: 45000")),
+            "v5.yaml:17: constraints.d_com_m is not a known key of constraints: did you mean "
+            "constraints.d_comm_m? (docs/configuration.md)");
+  EXPECT_EQ(ScenarioError(Edit(V5(), "segments: 5 ", "segmens: 5 ")),
+            "v5.yaml:58: cptd.segmens is not a known key of cptd: did you mean cptd.segments? "
+            "(docs/configuration.md)");
+}
+
+// The minimal scenario of docs/configuration.md: the optional keys take the paper's values.
+const char* kMinimal = R"(name: minimal
+constraints: {d_safe_m: 5000, d_comm_m: 45000}
+centre_uav: 3
+uavs:
+  - {id: 1, position_m: [-17000, -40000, -4000], speed_mps: 200, heading_deg: 90}
+  - {id: 2, position_m: [-15000, -20000, -2000], speed_mps: 200, heading_deg: 90}
+  - {id: 3, position_m: [0, 0, 0], speed_mps: 200, heading_deg: 90}
+  - {id: 4, position_m: [15000, -20000, 2000], speed_mps: 200, heading_deg: 90}
+  - {id: 5, position_m: [15000, -40000, 4000], speed_mps: 200, heading_deg: 90}
+target:
+  offsets_m: [[-20000, 20000, 0], [-10000, 10000, 0], [0, 0, 0], [-10000, -10000, 0],
+              [-20000, -20000, 0]]
+)";
+
+TEST(ScenarioFiles, AMinimalScenarioTakesThePapersDefaults) {
+  const Scenario m = LoadScenarioString(kMinimal, "minimal.yaml");
+  const Scenario v5 = LoadScenarioFile(kDir + "scenarios/paper_v5.yaml");
+  // Everything but the name and description is paper_v5's.
+  EXPECT_EQ(m.airframe.weight_n, v5.airframe.weight_n);
+  EXPECT_EQ(m.airframe.drag_coefficient, v5.airframe.drag_coefficient);
+  EXPECT_EQ(m.bounds.upper.thrust_n, v5.bounds.upper.thrust_n);
+  EXPECT_DOUBLE_EQ(m.bounds.lower.roll_rad, v5.bounds.lower.roll_rad);
+  EXPECT_EQ(m.formation_tolerance_m, v5.formation_tolerance_m);
+  EXPECT_EQ(m.cptd.segments, v5.cptd.segments);
+  EXPECT_EQ(m.cptd.dt_min_s, v5.cptd.dt_min_s);
+  EXPECT_EQ(m.cptd.dt_max_s, v5.cptd.dt_max_s);
+  EXPECT_EQ(m.cptd.substeps, v5.cptd.substeps);
+  EXPECT_EQ(m.cptd.max_step_s, v5.cptd.max_step_s);
+  EXPECT_EQ(m.cptd.reference_step_s, v5.cptd.reference_step_s);
+  EXPECT_EQ(m.objective.sigma3, v5.objective.sigma3);
+  EXPECT_EQ(m.objective.length_unit_m, v5.objective.length_unit_m);
+  EXPECT_NEAR(m.objective.limits.gamma_max_rad, v5.objective.limits.gamma_max_rad, 1e-5);
+  EXPECT_EQ(m.objective.nonphysical_mode, v5.objective.nonphysical_mode);
+  EXPECT_EQ(m.objective.nonphysical_penalty, v5.objective.nonphysical_penalty);
+  EXPECT_EQ(m.uavs[0].initial.gamma, 0.0);
+  EXPECT_EQ(m.terminal_velocity, TerminalVelocity::kFree);
+}
+
+TEST(ScenarioFiles, ValuesThatLookLikeTheWrongUnitWarn) {
+  std::vector<std::string> w;
+  LoadScenarioString(std::string(kMinimal) + "control_bounds: {roll_deg: [-1.57, 1.57]}\n",
+                     "m.yaml", &w);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0],
+            "m.yaml:13: control_bounds.roll_deg = [-1.57, 1.57] looks like radians: the key is "
+            "in degrees (the paper's bounds are [-90, 90])");
+  w.clear();
+  LoadScenarioString(kMinimal, "m.yaml", &w);
+  EXPECT_TRUE(w.empty());
+}
+
+TEST(ScenarioFiles, CheckListsEveryProblem) {
+  // Two unknown keys (each with its suggestion) and nothing else: the rules are checked too.
+  std::string bad = Edit(V5(), "  d_safe_m: 5000\n", "  d_safe_mm: 5000\n  d_safe_m: 5000\n");
+  bad = Edit(bad, "  segments: 5 ", "  segmentz: 5\n  segments: 5 ");
+  const ScenarioCheck c = CheckScenarioString(bad, "v5.yaml");
+  ASSERT_EQ(c.problems.size(), 2u);
+  EXPECT_NE(c.problems[0].find("constraints.d_safe_mm is not a known key"), std::string::npos);
+  EXPECT_NE(c.problems[1].find("cptd.segmentz is not a known key"), std::string::npos);
+  // Every broken rule, not only the first.
+  std::string rules = Edit(V5(), "weight_n: 5000", "weight_n: -5");
+  rules = Edit(rules, "segments: 5 ", "segments: 0 ");
+  const ScenarioCheck r = CheckScenarioString(rules, "v5.yaml");
+  ASSERT_EQ(r.problems.size(), 2u) << r.problems[0];
+  EXPECT_EQ(r.problems[0], "v5.yaml:10: airframe.weight_n = -5: must be > 0");
+  EXPECT_EQ(r.problems[1], "v5.yaml:58: cptd.segments = 0: must lie in [1, 10000]");
+  EXPECT_TRUE(CheckScenarioString(V5(), "v5.yaml").problems.empty());
 }
 
 TEST(ScenarioRules, WrongTypeIsAnError) {
@@ -112,8 +195,8 @@ TEST(ScenarioRules, WrongTypeIsAnError) {
             "v5.yaml:58: cptd.segments = '2.5': must be an integer");
   EXPECT_EQ(ScenarioError(Edit(V5(), "roll_deg: [-90, 90]", "roll_deg: 90")),
             "v5.yaml:14: control_bounds.roll_deg = '90': must be a list of 2 numbers");
-  EXPECT_EQ(ScenarioError(Edit(V5(), "airframe:   ", "airframe: 3\nx:")),
-            "v5.yaml:5: airframe = '3': must be a mapping");
+  EXPECT_EQ(ScenarioError(std::string(kMinimal) + "airframe: 3\n"),
+            "v5.yaml:13: airframe = '3': must be a mapping");
 }
 
 TEST(ScenarioRules, ZeroSegmentsIsOutOfRange) {

@@ -423,6 +423,9 @@ DemoOutcome Demo::Run(const std::atomic<bool>& stop) {
   std::vector<std::string> clock{"--sim-epoch", epoch, "--time-scale", scale};
   const std::string bin = ExecutableDir();
   app::MakeDirectories(logs, "--logs");
+  // The plan file's folder too (the default out/ exists nowhere in a fresh clone's folder).
+  if (const auto slash = output.find_last_of('/'); slash != std::string::npos && slash > 0)
+    app::MakeDirectories(output.substr(0, slash), "--output");
   const std::string dom = std::to_string(domain);
   std::printf(
       "demo: scenario %s, %d UAVs, %d worker%s, domain %d (loopback), time scale %g, %s, "

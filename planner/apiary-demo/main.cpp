@@ -5,6 +5,7 @@
 #include <new>
 
 #include "apiary/check.hpp"
+#include "apiary/process/parse_command_line.hpp"
 #include "apiary/process/signals.hpp"
 #include "demo.hpp"
 
@@ -14,7 +15,7 @@ int main(int argc, char** argv) {
   DemoOptions o;
   o.scenario_file = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml";
   RegisterDemoOptions(app, o);
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-demo")) return *code;
   try {
     InstallStopHandlers();
     const DemoOutcome outcome = Demo(o).Run(StopRequested());

@@ -15,6 +15,7 @@
 #include "apiary/config.hpp"
 #include "apiary/dds/farm_evaluator.hpp"
 #include "apiary/process/child_process.hpp"
+#include "apiary/process/parse_command_line.hpp"
 
 using namespace apiary;
 using namespace apiary::dds;
@@ -146,7 +147,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(KernelChoices()))
       ->capture_default_str();
   app.add_option("--json", json, "Also write the figures as JSON");
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-farm-bench"))
+    return *code;
   try {
     const Scenario sc = LoadScenarioFile(scenario);
     const FormationProblem problem(sc, ParseKernel(kernel));

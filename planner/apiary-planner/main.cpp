@@ -7,6 +7,7 @@
 #include "apiary/check.hpp"
 #include "apiary/config.hpp"
 #include "apiary/process/log_sink.hpp"
+#include "apiary/process/parse_command_line.hpp"
 #include "apiary/process/signals.hpp"
 #include "planner.hpp"
 
@@ -15,7 +16,8 @@ int main(int argc, char** argv) {
   CLI::App app{"apiary-planner - plans formation reconfigurations from live agent states over DDS"};
   PlannerOptions o;
   RegisterPlannerOptions(app, o);
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-planner"))
+    return *code;
   try {
     LogToStderr("planner");
     InstallStopHandlers();

@@ -8,10 +8,12 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <thread>
 
+#include "apiary/app/exit_codes.hpp"
 #include "apiary/app/finish_plan.hpp"
 #include "apiary/app/result_json.hpp"
 #include "apiary/app/run_options.hpp"
@@ -118,8 +120,11 @@ class Planner::Impl {
     stop_ = &stop;
     // A bad --output fails now, not after the first plan.
     if (!o_.output.empty()) app::CheckOutputPath(o_.output, {o_.scenario, o_.run.preset});
-    if (!o_.serve)
-      return Job(base_, o_.run.seed, o_.run.ResolveOptimizer(Preset()), std::nullopt) ? 0 : 1;
+    if (!o_.serve) {
+      if (Job(base_, o_.run.seed, o_.run.ResolveOptimizer(Preset()), std::nullopt))
+        return app::kExitOk;
+      return not_certified_ ? app::kExitNotCertified : app::kExitError;
+    }
     Status(kIdle, "serving: waiting for a formation request on " + std::string(kRequestTopic));
     std::fprintf(stderr, "planner: serving formation requests on domain %d\n", o_.domain);
     while (!*stop_) {
@@ -470,6 +475,9 @@ class Planner::Impl {
                  deadline_s);
     const auto t0 = Clock::now();
     auto last_status = t0 - 1s;
+    int search_cycle = 0;
+    long long search_evals = 0;
+    std::mutex stage_mutex;
     // Global searches through the farm, then each start refined (on this host's cores: the
     // workers are idle by then) and certified; the plan is the best certified start.
     app::PipelineResult pr;
@@ -481,14 +489,29 @@ class Planner::Impl {
           static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
           [&](const TracePoint& p) {
             const auto now = Clock::now();
+            search_cycle = p.cycle;
+            search_evals = p.evaluations;
             if (now - last_status < 100ms) return;
             last_status = now;
             Poll();
             const double el = std::chrono::duration<double>(now - t0).count();
-            Status(kOptimising, "optimising", nullptr, p.cycle, p.evaluations, &p.best,
+            Status(kOptimising, "optimising: search", nullptr, p.cycle, p.evaluations, &p.best,
                    el > 0 ? static_cast<double>(p.evaluations) / el : 0);
           },
-          refine_stop, construct);
+          refine_stop, construct,
+          [&](const app::StageEvent& e) {
+            // The stages on the status topic too (from the refinement's threads: the
+            // writer is thread-safe and this thread waits for them meanwhile).
+            if (e.stage == app::StageEvent::Stage::kDone ||
+                e.stage == app::StageEvent::Stage::kSearch)
+              return;
+            std::lock_guard<std::mutex> lock(stage_mutex);
+            Status(kOptimising,
+                   std::string("optimising: ") + (e.fallback ? "second try, " : "") +
+                       app::StageName(e.stage) + ", " + std::to_string(e.done) + " of " +
+                       std::to_string(e.total) + " starts done",
+                   nullptr, search_cycle, search_evals);
+          });
     } catch (const std::exception& e) {
       return Fail(e.what());
     }
@@ -506,6 +529,9 @@ class Planner::Impl {
                   " s after the states, its start was " + Fmt(deadline_s) +
                   " s after them (raise --deadline-s or lower the budget)");
     }
+    std::printf("planner: %s\n", app::VerdictLine(s, cert).c_str());
+    if (!cert.passed())
+      std::printf("%s", app::FailureHints(s, cert, x, pr.constructed > 0).c_str());
     std::printf("%s", app::DescribeFinishedPlan(s, fin).c_str());
     if (r.cut) {
       std::printf(
@@ -535,9 +561,10 @@ class Planner::Impl {
     }
     std::printf(
         "planner: job %u done: T = %.3f s, J = %.6g (J1 %.6g, J2 %.6g, J3 %.6g), certificate %s, "
-        "formation error %.4g m (certified)\n",
+        "formation error %.4g m (%s)\n",
         job_id_, r.best.T, r.best.J, r.best.J1, r.best.J2, r.best.J3,
-        cert.passed() ? "passed" : "FAILED", cert.max_terminal_error_m);
+        cert.passed() ? "passed" : "FAILED", cert.max_terminal_error_m,
+        cert.passed() ? "certified" : "NOT CERTIFIED");
     std::printf(
         "planner: %lld evaluations in %.2f s (%.0f/s); chunks %llu to workers, %llu local, %llu "
         "by the planner, %llu re-sent, %llu duplicate; rejected samples %llu (forged results "
@@ -552,15 +579,20 @@ class Planner::Impl {
         used.empty() ? "none" : used.c_str());
     std::fflush(stdout);
     if (!cert.passed()) {
-      std::fprintf(stderr, "planner: job %u: plan FAILED its certificate: %s\n", job_id_,
+      std::fprintf(stderr, "planner: job %u: plan NOT CERTIFIED: %s\n", job_id_,
                    cert.failure(s).c_str());
+      not_certified_ = true;
       watching_ = false;
       return false;
     }
     if (!o_.output.empty()) {
-      app::WriteJsonFile(
-          o_.output,
-          app::PlanToJson(*problem, r, {o_.scenario, budget, farm_->ready_workers()}, &fin));
+      app::PlanMetadata meta{o_.scenario, budget, farm_->ready_workers()};
+      meta.optimizer = optimizer;
+      meta.preset = o_.run.preset;
+      meta.seed = seed;
+      meta.construct = o_.run.construct;
+      meta.pipeline = &pr;
+      app::WriteJsonFile(o_.output, app::PlanToJson(*problem, r, meta, &fin));
     }
     if (!o_.follow) {
       for (auto& [id, w] : plan_writers_)
@@ -750,6 +782,7 @@ class Planner::Impl {
   std::uint64_t rejected_ = 0;
   apiary::log::Throttle throttle_;
   std::optional<Certificate> last_certificate_;  // of this job's plan, once finished
+  bool not_certified_ = false;  // a job's plan failed its certificate (exit code 3 once)
   double search_t_ = 0;
   std::map<int, Clock::time_point> last_rx_;
   std::map<int, std::uint8_t> phase_;

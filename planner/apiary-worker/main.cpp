@@ -6,6 +6,7 @@
 #include "apiary/check.hpp"
 #include "apiary/dds/cli.hpp"
 #include "apiary/process/log_sink.hpp"
+#include "apiary/process/parse_command_line.hpp"
 #include "apiary/process/signals.hpp"
 #include "worker.hpp"
 
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "Evaluation threads")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-worker")) return *code;
   try {
     LogToStderr("worker " + o.name);
     InstallStopHandlers();

@@ -21,5 +21,9 @@ void AddFunctionsCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
 void AddReproduceCommand(CLI::App& app);
+void AddExportCommand(CLI::App& app);
+void AddValidateCommand(CLI::App& app);
+void AddInitCommand(CLI::App& app);
+void AddPlotCommand(CLI::App& app);
 
 }  // namespace apiary::cli

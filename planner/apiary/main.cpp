@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string>
 
+#include "apiary/app/exit_codes.hpp"
 #include "apiary/check.hpp"
 #include "commands.hpp"
 
@@ -13,14 +15,33 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "apiary 0.1.0");
   apiary::cli::AddPlanCommand(app);
   apiary::cli::AddEvaluateCommand(app);
+  apiary::cli::AddValidateCommand(app);
+  apiary::cli::AddInitCommand(app);
   apiary::cli::AddFunctionsCommand(app);
   apiary::cli::AddBenchCommand(app);
   apiary::cli::AddCompareCommand(app);
   apiary::cli::AddReproduceCommand(app);
+  apiary::cli::AddExportCommand(app);
+  apiary::cli::AddPlotCommand(app);
   try {
+    // A bad command line: one line and exit 2, before any work.
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    for (char& c : what) {
+      if (c == '\n') c = ' ';
+    }
+    std::fprintf(stderr, "apiary: error: %s (see apiary --help)\n", what.c_str());
+    return apiary::app::kExitUsage;
+  } catch (const apiary::app::NotCertified& e) {
+    std::fprintf(stderr, "apiary: NOT CERTIFIED: %s\n", e.what());
+    return apiary::app::kExitNotCertified;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "apiary: error: %s\n", apiary::kOutOfMemory);
     return 1;

@@ -229,11 +229,13 @@ std::string Table(const Experiment& e, const std::vector<Series>& series,
   for (std::size_t i = 0; i < series.size(); ++i) {
     if (series[i].problem->name == problem && series[i].variant->label == "mabc") mabc = &sums[i];
   }
-  std::string t = "| algorithm | mean J @ " + std::to_string(c1) + " | mean J @ " +
-                  std::to_string(c2) + " | mean J @ " + std::to_string(e.cycles) +
-                  " (± std) | median J | best J | feasible (J1 = J2 = 0) | median error (m) | "
-                  "best error (m) | median certified error (m) | best certified error (m) | "
-                  "certificate passed | evaluations / run | wall (s) / run |";
+  std::string t =
+      "| algorithm | mean J @ " + std::to_string(c1) + " | mean J @ " + std::to_string(c2) +
+      " | mean J @ " + std::to_string(e.cycles) +
+      " (± std) | median J | best J | pairs inside [d_safe, d_comm] (J1 = J2 = 0; not a "
+      "certificate) | median error (m) | "
+      "best error (m) | median certified error (m) | best certified error (m) | "
+      "certificate passed | evaluations / run | wall (s) / run |";
   t += mabc ? " first cycle with mean J <= mabc's final "
               "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
             : "\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -382,11 +384,13 @@ void RunExperiment(const ReproduceArgs& args, const Experiment& e) {
         " seed " + std::to_string(pl["seed"].get<std::uint64_t>()) + ", J " +
         Fmt("%.6g", pl["objective"]["J"].get<double>()) + ", T " +
         Fmt("%.1f", pl["objective"]["T"].get<double>()) + " s, error " +
-        Fmt("%.4g", pl["objective"]["formation_error_m"].get<double>()) + " m, feasible " +
-        (pl["objective"]["feasible"].get<bool>() ? "yes" : "no") + "; at " +
-        std::to_string(pl["objective_fine"]["substeps"].get<int>()) + " sub-steps: error " +
-        Fmt("%.4g", pl["objective_fine"]["formation_error_m"].get<double>()) + " m, feasible " +
-        (pl["objective_fine"]["feasible"].get<bool>() ? "yes" : "no");
+        Fmt("%.4g", pl["objective"]["formation_error_m"].get<double>()) + " m, pairs " +
+        (pl["objective"]["feasible"].get<bool>() ? "inside" : "outside") +
+        " [d_safe, d_comm]; at " + std::to_string(pl["objective_fine"]["substeps"].get<int>()) +
+        " sub-steps: error " +
+        Fmt("%.4g", pl["objective_fine"]["formation_error_m"].get<double>()) + " m, pairs " +
+        (pl["objective_fine"]["feasible"].get<bool>() ? "inside" : "outside") +
+        " (search model, not certified)";
     std::printf("%s\n", line.c_str());
     md += "- " + line + "\n";
   }

@@ -23,6 +23,7 @@
 #include "apiary/dds/node.hpp"
 #include "apiary/dds/sample_queue.hpp"
 #include "apiary/dds/topics.hpp"
+#include "apiary/process/parse_command_line.hpp"
 #include "apiary_msgsPubSubTypes.h"
 
 using namespace apiary::dds;
@@ -277,7 +278,7 @@ int main(int argc, char** argv) {
   app.add_option("--name", o.name, "rogue: participant name")->capture_default_str();
   app.add_option("--seconds", o.seconds)->check(CLI::Range(0.1, 600.0));
   app.add_option("--rate-hz", o.rate_hz)->check(CLI::Range(1.0, 1000.0));
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-inject")) return *code;
   try {
     if (o.attack == "rogue") {
       if (o.scenario.empty()) throw std::invalid_argument("--attack rogue needs --scenario");

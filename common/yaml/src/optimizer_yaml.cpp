@@ -115,7 +115,8 @@ OptimizerPreset Parse(const YAML::Node& root, detail::SourceMap& src) {
 }  // namespace
 
 OptimizerPreset LoadOptimizerPresetString(const std::string& yaml, const std::string& source_name) {
-  detail::SourceMap src{source_name, {}, {}};
+  detail::SourceMap src;
+  src.file = source_name;
   return Parse(detail::ParseYaml(yaml, src), src);
 }
 

@@ -16,7 +16,25 @@ std::string Show(const YAML::Node& n) {
   return "null";
 }
 
+// Levenshtein distance (small strings: keys).
+std::size_t Distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
 }  // namespace
+
+void SourceMap::Warn(int line, const std::string& message) {
+  warnings.push_back(file + (line > 0 ? ":" + std::to_string(line) : "") + ": " + message);
+}
 
 int SourceMap::LineOf(const std::string& field) const {
   // The field itself, or the nearest enclosing field that was read.
@@ -68,6 +86,69 @@ void YamlReader::Fail(const std::string& key, const std::string& message) const 
 }
 
 bool YamlReader::Has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+void YamlReader::Known(std::initializer_list<const char*> known) {
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.IsScalar() ? it->first.Scalar() : "";
+    bool ok = false;
+    for (const char* k : known) ok = ok || key == k;
+    if (ok) continue;
+    std::string nearest;
+    std::size_t best = 1000;
+    std::string all;
+    for (const char* k : known) {
+      all += std::string(all.empty() ? "" : ", ") + k;
+      const std::size_t d = Distance(key, k);
+      if (d < best) {
+        best = d;
+        nearest = k;
+      }
+    }
+    const bool close = best <= std::max<std::size_t>(2, key.size() / 3);
+    const std::string msg =
+        Field(Abbrev(key)) + " is not a known key" + (path_.empty() ? "" : " of " + path_) + ": " +
+        (close ? "did you mean " + Field(nearest) + "?" : "the keys are " + all) +
+        " (docs/configuration.md)";
+    const int at = it->first.Mark().line + 1;
+    if (source_->unknown_keys) {
+      source_->unknown_keys->push_back(source_->file + ":" + std::to_string(at) + ": " + msg);
+      used_.push_back(key);  // listed once, not again by Finish
+    } else {
+      source_->Fail(at, msg);
+    }
+  }
+}
+
+double YamlReader::Real(const std::string& key, double fallback) {
+  if (Has(key)) return Real(key);
+  used_.push_back(key);
+  return fallback;
+}
+
+int YamlReader::Int32(const std::string& key, int fallback) {
+  if (Has(key)) return Int32(key);
+  used_.push_back(key);
+  return fallback;
+}
+
+std::string YamlReader::Str(const std::string& key, const std::string& fallback) {
+  if (Has(key)) return Str(key);
+  used_.push_back(key);
+  return fallback;
+}
+
+std::vector<double> YamlReader::Reals(const std::string& key, std::size_t n,
+                                      std::vector<double> fallback) {
+  if (Has(key)) return Reals(key, n);
+  used_.push_back(key);
+  return fallback;
+}
+
+YamlReader YamlReader::MapOr(const std::string& key) {
+  if (Has(key)) return Map(key);
+  used_.push_back(key);
+  return YamlReader(YAML::Node(YAML::NodeType::Map), Field(key), source_);
+}
 
 YAML::Node YamlReader::Get(const std::string& key) {
   used_.push_back(key);

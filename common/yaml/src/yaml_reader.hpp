@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <string>
@@ -21,6 +22,12 @@ struct SourceMap {
   std::string file;
   std::map<std::string, int> lines;
   std::map<std::string, std::string> texts;  // field -> the value as written in the file
+  // "file:line: text" of values that are valid but look wrong (a unit mix-up); the loader
+  // hands them to the caller.
+  std::vector<std::string> warnings;
+  // When set (apiary validate), unknown keys are listed here instead of thrown at once.
+  std::vector<std::string>* unknown_keys = nullptr;
+  void Warn(int line, const std::string& message);
   int LineOf(const std::string& field) const;
   [[noreturn]] void Fail(int line, const std::string& message) const;
   // A rule broken in the core, at the field's line, with the value as the user wrote it.
@@ -32,6 +39,17 @@ class YamlReader {
   YamlReader(YAML::Node node, std::string path, SourceMap* source);
 
   bool Has(const std::string& key) const;
+  // Fails (or lists, see SourceMap::unknown_keys) every key of this mapping that is not in
+  // `known`, naming the nearest known key. Called first, so that a typo is reported as a
+  // typo, not as the key it should have been being missing.
+  void Known(std::initializer_list<const char*> known);
+  // Optional keys: the default when the key is absent.
+  double Real(const std::string& key, double fallback);
+  int Int32(const std::string& key, int fallback);
+  std::string Str(const std::string& key, const std::string& fallback);
+  std::vector<double> Reals(const std::string& key, std::size_t n, std::vector<double> fallback);
+  // An optional mapping: an empty one when absent (its keys then take their defaults).
+  YamlReader MapOr(const std::string& key);
   double Real(const std::string& key);
   long long Int(const std::string& key);
   // An integer that fits an int (the core checks its range).

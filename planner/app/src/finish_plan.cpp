@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <exception>
 #include <iterator>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 
 #include "apiary/app/result_json.hpp"
 #include "apiary/app/run_options.hpp"
+#include "apiary/check.hpp"
 
 namespace apiary::app {
 
@@ -39,13 +41,28 @@ std::uint64_t StartSeed(std::uint64_t seed, int k) {
   return z ^ (z >> 31);
 }
 
+const char* StageName(StageEvent::Stage s) {
+  switch (s) {
+    case StageEvent::Stage::kConstruct:
+      return "construction";
+    case StageEvent::Stage::kSearch:
+      return "search";
+    case StageEvent::Stage::kRefine:
+      return "refinement and certificates";
+    case StageEvent::Stage::kDone:
+      return "done";
+  }
+  return "?";
+}
+
 namespace {
 
 // FinishPlan of every run, on up to `threads` threads (one run each; the rest of the
 // threads go to each refinement's rollouts). Each result depends on its run only.
 std::vector<FinishedPlan> FinishAll(
     const FormationProblem& problem, const std::vector<RunResult>& runs, bool refine, int threads,
-    std::optional<std::chrono::steady_clock::time_point> refine_stop_at) {
+    std::optional<std::chrono::steady_clock::time_point> refine_stop_at, const StageFn& stage,
+    bool fallback) {
   const int n = static_cast<int>(runs.size());
   std::vector<FinishedPlan> done(n);
   if (n == 0) return done;
@@ -53,11 +70,18 @@ std::vector<FinishedPlan> FinishAll(
   const int inner = std::max(1, threads / n_threads);
   std::vector<std::thread> pool;
   std::vector<std::exception_ptr> errors(n_threads);
+  std::mutex m;
+  int finished = 0;
+  if (stage) stage({StageEvent::Stage::kRefine, 0, n, fallback});
   for (int t = 0; t < n_threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        for (int k = t; k < n; k += n_threads)
+        for (int k = t; k < n; k += n_threads) {
           done[k] = FinishPlan(problem, runs[k], refine, refine_stop_at, inner);
+          std::lock_guard<std::mutex> lock(m);
+          ++finished;
+          if (stage) stage({StageEvent::Stage::kRefine, finished, n, fallback});
+        }
       } catch (...) {
         errors[t] = std::current_exception();
       }
@@ -70,6 +94,48 @@ std::vector<FinishedPlan> FinishAll(
   return done;
 }
 
+// `count` constructed starts (apiary/construct.hpp), one after the other, each on all the
+// threads, refined and certified.
+void ConstructStarts(const FormationProblem& problem, std::uint64_t seed, int count, bool refine,
+                     int threads,
+                     std::optional<std::chrono::steady_clock::time_point> refine_stop_at,
+                     const StageFn& stage, bool fallback, std::vector<RunResult>& built,
+                     std::vector<FinishedPlan>& built_done) {
+  if (stage) stage({StageEvent::Stage::kConstruct, 0, count, fallback});
+  for (int k = 0; k < count; ++k) {
+    ConstructSettings cs;
+    cs.threads = threads;
+    cs.seed = StartSeed(seed, k);
+    // The construction ignores the pairs; the refinement repairs them at the start's T,
+    // which may need more room than the least dt_p gives: a failed start is rebuilt
+    // with more (measured on the 20-UAV grid: 1.15 x failed where 1.5 x passed).
+    const int attempts = static_cast<int>(std::size(kConstructDtFactors));
+    for (int a = 0; a < attempts; ++a) {
+      cs.dt_factor = kConstructDtFactors[a];
+      const ConstructResult c = Construct(problem.scenario(), cs);
+      RunResult run;
+      run.best_x = c.x;
+      run.best = problem.Evaluate(run.best_x.data());
+      run.wall_s = c.wall_s;
+      FinishedPlan f = FinishPlan(problem, run, refine, refine_stop_at, threads);
+      f.construct = c;
+      const bool out_of_time =
+          refine_stop_at && std::chrono::steady_clock::now() >= *refine_stop_at;
+      if (f.certificate.passed() || !c.found || !refine || out_of_time || a + 1 == attempts) {
+        built.push_back(std::move(run));
+        built_done.push_back(std::move(f));
+        break;
+      }
+    }
+    if (stage) stage({StageEvent::Stage::kConstruct, k + 1, count, fallback});
+  }
+}
+
+bool AnyPassed(const std::vector<FinishedPlan>& done) {
+  return std::any_of(done.begin(), done.end(),
+                     [](const FinishedPlan& f) { return f.certificate.passed(); });
+}
+
 }  // namespace
 
 PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string& optimizer,
@@ -77,48 +143,24 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
                               const Budget& budget, std::uint64_t seed, int starts, bool refine,
                               int threads, const ProgressFn& progress,
                               std::optional<std::chrono::steady_clock::time_point> refine_stop_at,
-                              ConstructMode construct) {
+                              ConstructMode construct, const StageFn& stage) {
   if (starts < 1) {
     throw std::invalid_argument("starts = " + std::to_string(starts) + ": must be >= 1");
   }
-  // Constructed starts first (they decide whether kOnly needs the search at all), one after
-  // the other, each on all the threads.
+  PipelineResult r;
+  // Constructed starts first where they come first (they decide whether kOnly needs the
+  // search at all).
   std::vector<RunResult> built;
   std::vector<FinishedPlan> built_done;
-  if (construct != ConstructMode::kOff) {
-    const int nc = construct == ConstructMode::kOnly ? starts : 1;
-    for (int k = 0; k < nc; ++k) {
-      ConstructSettings cs;
-      cs.threads = threads;
-      cs.seed = StartSeed(seed, k);
-      // The construction ignores the pairs; the refinement repairs them at the start's T,
-      // which may need more room than the least dt_p gives: a failed start is rebuilt
-      // with more (measured on the 20-UAV grid: 1.15 x failed where 1.5 x passed).
-      const int attempts = static_cast<int>(std::size(kConstructDtFactors));
-      for (int a = 0; a < attempts; ++a) {
-        cs.dt_factor = kConstructDtFactors[a];
-        const ConstructResult c = Construct(problem.scenario(), cs);
-        RunResult run;
-        run.best_x = c.x;
-        run.best = problem.Evaluate(run.best_x.data());
-        run.wall_s = c.wall_s;
-        FinishedPlan f = FinishPlan(problem, run, refine, refine_stop_at, threads);
-        f.construct = c;
-        const bool out_of_time =
-            refine_stop_at && std::chrono::steady_clock::now() >= *refine_stop_at;
-        if (f.certificate.passed() || !c.found || !refine || out_of_time || a + 1 == attempts) {
-          built.push_back(std::move(run));
-          built_done.push_back(std::move(f));
-          break;
-        }
-      }
-    }
+  if (construct == ConstructMode::kOnly || construct == ConstructMode::kJoin) {
+    ConstructStarts(problem, seed, construct == ConstructMode::kOnly ? starts : 1, refine, threads,
+                    refine_stop_at, stage, false, built, built_done);
   }
-  const bool search = construct != ConstructMode::kOnly ||
-                      std::none_of(built_done.begin(), built_done.end(),
-                                   [](const FinishedPlan& f) { return f.certificate.passed(); });
+  const bool search = construct != ConstructMode::kOnly || !AnyPassed(built_done);
+  if (construct == ConstructMode::kOnly && search) r.fell_back = true;
 
   std::vector<RunResult> runs;
+  std::vector<FinishedPlan> done;
   double search_wall_s = 0;
   if (search) {
     Budget share = budget;
@@ -136,18 +178,25 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
       owned.push_back(MakeOptimizer(optimizer, fitted, problem, seeds.back()));
       opts.push_back(owned.back().get());
     }
+    if (stage) stage({StageEvent::Stage::kSearch, 0, starts, r.fell_back});
     const auto t0 = std::chrono::steady_clock::now();
     runs = MinimizeAll(opts, problem, evaluator, share, seeds, progress);
     search_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Refine and certify every searched start; each result depends on its start only.
+    done = FinishAll(problem, runs, refine, threads, refine_stop_at, stage, r.fell_back);
   }
   const int searched = static_cast<int>(runs.size());
-  // Refine and certify every searched start; each result depends on its start only.
-  std::vector<FinishedPlan> done = FinishAll(problem, runs, refine, threads, refine_stop_at);
+  // kFallback: a constructed start only when no searched start passed (and time is left).
+  const bool out_of_time = refine_stop_at && std::chrono::steady_clock::now() >= *refine_stop_at;
+  if (construct == ConstructMode::kFallback && !AnyPassed(done) && !out_of_time) {
+    r.fell_back = true;
+    ConstructStarts(problem, seed, 1, refine, threads, refine_stop_at, stage, true, built,
+                    built_done);
+  }
   for (std::size_t k = 0; k < built.size(); ++k) {
     runs.push_back(built[k]);
     done.push_back(built_done[k]);
   }
-  PipelineResult r;
   const int all = static_cast<int>(done.size());
   for (int k = 0; k < all; ++k) {
     const Certificate& c = done[k].certificate;
@@ -168,6 +217,7 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   }
   r.starts_run = searched;
   r.constructed = static_cast<int>(built.size());
+  if (stage) stage({StageEvent::Stage::kDone, all, all, r.fell_back});
   return r;
 }
 
@@ -269,6 +319,49 @@ std::string DescribeFinishedPlan(const Scenario& s, const FinishedPlan& f) {
     out += b;
   }
   if (!c.passed()) out += "certificate failure: " + c.failure(s) + "\n";
+  return out;
+}
+
+std::string VerdictLine(const Scenario& s, const Certificate& c) {
+  char b[512];
+  if (!c.passed()) return "NOT CERTIFIED: " + c.failure(s);
+  std::snprintf(b, sizeof b,
+                "CERTIFIED: T = %.3f s, every UAV within %.3g m of its place (tolerance %.3g m), "
+                "pairs %.1f .. %.1f m (d_safe %g m, d_comm %g m) on the accuracy reference",
+                c.objective.T, c.max_terminal_error_m, c.tolerance_m, c.min_pair_m, c.max_pair_m,
+                s.d_safe_m, s.d_comm_m);
+  return b;
+}
+
+std::string FailureHints(const Scenario& s, const Certificate& c, const Eigen::VectorXd& x,
+                         bool constructed) {
+  if (c.passed()) return "";
+  std::string out;
+  auto hint = [&](const std::string& h) { out += "  hint: " + h + "\n"; };
+  const double dt = x.size() > 0 ? x[x.size() - 1] : 0;
+  if (dt >= s.cptd.dt_max_s * (1 - 1e-9)) {
+    hint("the plan's dt_p is at the top of cptd.dt_p_s (" + FormatNumber(s.cptd.dt_max_s) +
+         " s per segment, T <= " + FormatNumber(s.cptd.dt_max_s * s.cptd.segments) +
+         " s): the formation may need more time than the scenario allows; raise cptd.dt_p_s[1]");
+  }
+  if (!c.in_model)
+    hint(
+        "the rollout leaves the model (speed below objective.model_limits.v_min_mps or the "
+        "flight-path angle past gamma_max_deg): more evaluations, or a constructed start");
+  if (!c.controls_in_bounds)
+    hint("a control lies outside control_bounds: was the plan made for another scenario?");
+  if (c.min_pair_m < s.d_safe_m || c.max_pair_m > s.d_comm_m)
+    hint(
+        "a pair distance breaks [d_safe, d_comm]: check that the start and target "
+        "formations themselves keep every pair inside it (apiary validate warns when not)");
+  if (c.max_terminal_error_m > c.tolerance_m) {
+    hint(std::string("no start reached the formation: give the search more evaluations "
+                     "(--evals) or more starts (--starts)") +
+         (constructed ? "" : ", or build the start (--construct join or only)"));
+  }
+  hint(
+      "`apiary validate SCENARIO` checks the scenario; docs/optimizers.md says what each "
+      "stage does");
   return out;
 }
 

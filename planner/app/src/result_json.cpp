@@ -50,9 +50,13 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
   const Scenario& sc = problem.scenario();
   const Eigen::VectorXd& best_x = finished ? finished->x : run.best_x;
   const ControlPlan plan = problem.Decode(best_x);
-  const Trajectory traj =
-      problem.Simulate(best_x, StepsPerSegment(plan.dt_p_s, sc.cptd.max_step_s));
-
+  const int steps = ReferenceSteps(sc, plan.dt_p_s);
+  const Trajectory traj = problem.Simulate(best_x, steps);
+  const double h = plan.dt_p_s / steps;
+  const std::size_t every =
+      meta.trajectory_step_s > 0
+          ? static_cast<std::size_t>(std::max(1.0, std::round(meta.trajectory_step_s / h)))
+          : 1;
   json controls = json::array();
   for (int i = 0; i < sc.num_uavs(); ++i) {
     json segs = json::array();
@@ -68,9 +72,13 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
   }
   json trajectories = json::array();
   for (int i = 0; i < sc.num_uavs(); ++i) {
-    json x = json::array(), y = json::array(), z = json::array(), v = json::array(),
-         g = json::array(), c = json::array();
-    for (const UavState& s : traj.states[i]) {
+    json t = json::array(), x = json::array(), y = json::array(), z = json::array(),
+         v = json::array(), g = json::array(), c = json::array();
+    const auto& states = traj.states[i];
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      if (k % every != 0 && k + 1 != states.size()) continue;
+      const UavState& s = states[k];
+      t.push_back(traj.time_s[k]);
       x.push_back(s.x);
       y.push_back(s.y);
       z.push_back(s.z);
@@ -79,7 +87,7 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
       c.push_back(s.chi);
     }
     trajectories.push_back({{"uav", sc.uavs[i].id},
-                            {"t_s", traj.time_s},
+                            {"t_s", t},
                             {"x_m", x},
                             {"y_m", y},
                             {"z_m", z},
@@ -87,6 +95,9 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
                             {"gamma_rad", g},
                             {"chi_rad", c}});
   }
+  json targets = json::array();
+  for (const auto& u : sc.uavs)
+    targets.push_back({u.target_offset_m[0], u.target_offset_m[1], u.target_offset_m[2]});
   json uav_ids = json::array();
   for (const auto& u : sc.uavs) uav_ids.push_back(u.id);
   std::vector<double> dv(best_x.data(), best_x.data() + best_x.size());
@@ -96,6 +107,13 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
       {"scenario_file", meta.scenario_file},
       {"uavs", uav_ids},
       {"centre_uav", sc.uavs[sc.centre_index].id},
+      {"scenario_digest", ScenarioDigest(sc)},
+      {"d_safe_m", sc.d_safe_m},
+      {"d_comm_m", sc.d_comm_m},
+      {"formation_tolerance_m", sc.formation_tolerance_m},
+      {"target_offsets_m", targets},
+      {"status", finished ? (finished->certificate.passed() ? "certified" : "not_certified")
+                          : "not_certified"},
       {"optimizer", run.optimizer},
       {"seed", run.seed},
       {"budget",
@@ -105,6 +123,8 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
       {"objective", ObjectiveToJson(finished ? finished->certificate.objective : run.best)},
       {"dt_p_s", plan.dt_p_s},
       {"controls", controls},
+      {"trajectory_grid_step_s", h},
+      {"trajectory_step_s", h * static_cast<double>(every)},
       {"trajectories", trajectories},
       {"min_pair_distance_m", traj.min_pair_distance_m},
       {"max_pair_distance_m", traj.max_pair_distance_m},
@@ -121,7 +141,74 @@ json PlanToJson(const FormationProblem& problem, const RunResult& run, const Pla
     doc["refinement"] = finished->refine ? RefineToJson(*finished->refine) : json(nullptr);
     doc["certificate"] = CertificateToJson(sc, finished->certificate);
   }
+  json runj{{"version", APIARY_VERSION},
+            {"optimizer", meta.optimizer.empty() ? run.optimizer : meta.optimizer},
+            {"preset", meta.preset.empty() ? "built-in" : meta.preset},
+            {"seed", meta.seed ? json(*meta.seed) : json(run.seed)},
+            {"construct", meta.construct.empty() ? json(nullptr) : json(meta.construct)}};
+  if (const PipelineResult* pr = meta.pipeline) {
+    json starts = json::array();
+    for (std::size_t k = 0; k < pr->start_T_s.size(); ++k) {
+      starts.push_back({{"index", k + 1},
+                        {"constructed", static_cast<bool>(pr->start_constructed[k])},
+                        {"certified_T_s", pr->start_T_s[k]},
+                        {"passed", static_cast<bool>(pr->start_passed[k])}});
+    }
+    runj["starts"] = starts;
+    runj["chosen_start"] = pr->chosen + 1;
+    runj["searched_starts"] = pr->starts_run;
+    runj["constructed_starts"] = pr->constructed;
+    runj["second_try"] = pr->fell_back;
+  }
+  doc["run"] = runj;
   return doc;
+}
+
+std::string ScenarioDigest(const Scenario& s) {
+  // FNV-1a 64 over the values in a fixed order, each in round-trip precision.
+  std::string text;
+  auto add = [&](double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g;", v);
+    text += b;
+  };
+  const Airframe& a = s.airframe;
+  for (double v :
+       {a.gravity_mps2, a.air_density_kgpm3, a.wing_area_m2, a.drag_coefficient, a.weight_n})
+    add(v);
+  for (const Control& c : {s.bounds.lower, s.bounds.upper}) {
+    add(c.thrust_n);
+    add(c.load_factor);
+    add(c.roll_rad);
+  }
+  for (double v : {s.d_safe_m, s.d_comm_m, s.formation_tolerance_m, s.velocity_tolerance_mps})
+    add(v);
+  add(s.terminal_velocity == TerminalVelocity::kMatch ? 1 : 0);
+  add(s.centre_index);
+  for (const UavSpec& u : s.uavs) {
+    add(u.id);
+    for (double v :
+         {u.initial.x, u.initial.y, u.initial.z, u.initial.v, u.initial.gamma, u.initial.chi,
+          u.target_offset_m[0], u.target_offset_m[1], u.target_offset_m[2]})
+      add(v);
+  }
+  add(s.cptd.segments);
+  for (double v : {s.cptd.dt_min_s, s.cptd.dt_max_s, s.cptd.max_step_s, s.cptd.reference_step_s})
+    add(v);
+  add(s.cptd.substeps);
+  const auto& o = s.objective;
+  for (double v : {o.sigma1, o.sigma2, o.sigma3, o.length_unit_m, o.velocity_weight_s,
+                   o.limits.v_min_mps, o.limits.gamma_max_rad, o.nonphysical_penalty})
+    add(v);
+  add(o.nonphysical_mode == NonphysicalMode::kGraded ? 1 : 0);
+  std::uint64_t hsh = 1469598103934665603ULL;
+  for (unsigned char ch : text) {
+    hsh ^= ch;
+    hsh *= 1099511628211ULL;
+  }
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(hsh));
+  return b;
 }
 
 Eigen::VectorXd DecisionVectorFromJson(const json& doc, const Problem& problem,
@@ -228,7 +315,15 @@ Eigen::VectorXd ParseDecisionVector(const std::string& text, const std::string& 
   return DecisionVectorFromJson(ParsePlanJson(text, source), problem, source);
 }
 
-Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& problem) {
+std::string ReadTextFile(const std::string& path) {
+  // Only a regular file: a FIFO or a device would block or never end.
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) throw std::runtime_error(path + ": cannot open the file");
+  if (!S_ISREG(st.st_mode)) {
+    throw std::runtime_error(path +
+                             ": is not a regular file (a directory, device, pipe or "
+                             "socket): refused");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open the file");
   in.seekg(0, std::ios::end);
@@ -242,7 +337,11 @@ Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& probl
   in.seekg(0);
   std::string text(static_cast<std::size_t>(size), '\0');
   if (!in.read(text.data(), size)) throw std::runtime_error(path + ": cannot read the file");
-  return ParseDecisionVector(text, path, problem);
+  return text;
+}
+
+Eigen::VectorXd ReadDecisionVector(const std::string& path, const Problem& problem) {
+  return ParseDecisionVector(ReadTextFile(path), path, problem);
 }
 
 void CheckOutputPath(const std::string& path, const std::vector<std::string>& inputs) {

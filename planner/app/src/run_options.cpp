@@ -60,8 +60,10 @@ void RunOptions::Register(CLI::App& cmd) {
                  "The constructive start (docs/optimizers.md): only (the plan is built and "
                  "refined without a global search; the search runs only if no constructed "
                  "start passes its certificate), join (one constructed start beside the "
-                 "searches), off, auto (only above " +
-                     std::to_string(kConstructAbove) + " UAVs, off otherwise)")
+                 "searches), off (the searches only: the paper's pipeline), auto (only above " +
+                     std::to_string(kConstructAbove) +
+                     " UAVs; up to that the searches, then one constructed start if no "
+                     "searched start passes)")
       ->check(CLI::IsMember({"auto", "off", "join", "only"}))
       ->capture_default_str();
   cmd.add_option("--threads", threads, "Evaluation threads (0: all cores)")
@@ -115,7 +117,7 @@ ConstructMode RunOptions::ResolveConstruct(int num_uavs) const {
     throw std::invalid_argument("--construct = '" + construct +
                                 "': must be one of auto, off, join, only");
   }
-  return num_uavs > kConstructAbove ? ConstructMode::kOnly : ConstructMode::kOff;
+  return num_uavs > kConstructAbove ? ConstructMode::kOnly : ConstructMode::kFallback;
 }
 
 int RunOptions::ResolveStarts(ConstructMode mode) const {

@@ -8,6 +8,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace apiary {
 
@@ -31,6 +32,22 @@ class ValidationError : public std::invalid_argument {
 };
 
 namespace check {
+
+// While a Collector lives on a thread, the checks on that thread record every broken rule
+// instead of throwing at the first (`apiary validate` lists them all); a rule is then checked
+// once per value even when its finiteness failed. Not nestable.
+class Collector {
+ public:
+  Collector();
+  ~Collector();
+  Collector(const Collector&) = delete;
+  Collector& operator=(const Collector&) = delete;
+  const std::vector<ValidationError>& errors() const { return errors_; }
+  void Add(const ValidationError& e) { errors_.push_back(e); }
+
+ private:
+  std::vector<ValidationError> errors_;
+};
 
 // Real values: each check first requires a finite value ("must be finite"). A bound may be
 // named after the field it comes from: Gt("v", v, 1, "v_min") -> "must be > v_min = 1".

@@ -4,6 +4,7 @@
 // `apiary-planner` and `apiary reproduce` all finish their plans here.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,10 +39,12 @@ FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, b
 //   kOff:  the global searches only (the paper's pipeline);
 //   kJoin: the searches and one constructed start (apiary/construct.hpp) beside them;
 //   kOnly: `starts` constructed starts, no search; the searches run (as kOff) only if no
-//          constructed start passes its certificate.
-enum class ConstructMode { kOff, kJoin, kOnly };
+//          constructed start passes its certificate;
+//   kFallback: the searches; one constructed start only if no searched start passes.
+enum class ConstructMode { kOff, kJoin, kOnly, kFallback };
 // --construct auto: kOnly above this many UAVs (measured: the global search's 100,000
-// evaluations never came near a feasible plan for 20 UAVs, docs/results.md), kOff up to it.
+// evaluations never came near a feasible plan for 20 UAVs, docs/results.md), kFallback up
+// to it: whichever comes first, the other is tried before the run fails.
 constexpr int kConstructAbove = 10;
 // A constructed start is built at dt_p = least dt_p x the first factor; if its refinement
 // cannot repair it (the pairs need more room), it is rebuilt with the next.
@@ -58,6 +61,18 @@ constexpr double kConstructDtFactors[] = {1.5, 2.0, 3.0};
 // farm busy. Same seed, same plan, whatever `threads` and the evaluator, unless the budget's
 // deadline (Budget::stop_at) cut the search: then every start is cut where it was, refined and
 // certified, and the run says so.
+// The pipeline's stages as they pass, for a progress display or a status topic: a stage
+// begins (done = 0) and, for the starts' refinements, each start that is finished.
+struct StageEvent {
+  enum class Stage { kConstruct, kSearch, kRefine, kDone };
+  Stage stage = Stage::kSearch;
+  int done = 0;           // starts finished in this stage
+  int total = 0;          // starts in this stage
+  bool fallback = false;  // this stage runs because the first way found no certified plan
+};
+using StageFn = std::function<void(const StageEvent&)>;
+const char* StageName(StageEvent::Stage s);
+
 struct PipelineResult {
   FinishedPlan plan;  // the chosen start's
   RunResult run;      // the chosen start's search, with all starts' evaluations, and the
@@ -66,15 +81,16 @@ struct PipelineResult {
   std::vector<double> start_T_s;  // every start's certified T
   std::vector<bool> start_passed;
   std::vector<bool> start_constructed;  // constructed (after the searched ones), not searched
-  int starts_run = 0;   // the starts searched (all of them: a deadline cuts each short)
-  int constructed = 0;  // the constructed starts
+  int starts_run = 0;      // the starts searched (all of them: a deadline cuts each short)
+  int constructed = 0;     // the constructed starts
+  bool fell_back = false;  // the second way (construction or search) ran: the first failed
 };
 PipelineResult PlanWithStarts(
     const FormationProblem& problem, const std::string& optimizer,
     const OptimizerSettings& settings, BatchEvaluator& evaluator, const Budget& budget,
     std::uint64_t seed, int starts, bool refine, int threads, const ProgressFn& progress = {},
     std::optional<std::chrono::steady_clock::time_point> refine_stop_at = {},
-    ConstructMode construct = ConstructMode::kOff);
+    ConstructMode construct = ConstructMode::kOff, const StageFn& stage = {});
 // The seed of start k (k = 0: `seed` itself, so one start is the plain run).
 std::uint64_t StartSeed(std::uint64_t seed, int k);
 
@@ -84,5 +100,15 @@ nlohmann::json ConstructToJson(const ConstructResult& c);
 
 // The lines `apiary plan` prints for a finished plan (search, refinement, certificate).
 std::string DescribeFinishedPlan(const Scenario& s, const FinishedPlan& f);
+
+// The first line of every report of a plan: "CERTIFIED: T = ..., worst UAV ... m from its
+// place (tolerance ...)" or "NOT CERTIFIED: <the broken conditions>" (no newline).
+std::string VerdictLine(const Scenario& s, const Certificate& c);
+// For a plan that failed its certificate: what to try, one "  hint: ..." line each (with
+// newlines); "" for a plan that passed. `x` is the plan's decision vector (its dt_p tells
+// whether the scenario's dt_p_s range was the limit); `constructed` whether a constructed
+// start was among those tried.
+std::string FailureHints(const Scenario& s, const Certificate& c, const Eigen::VectorXd& x,
+                         bool constructed);
 
 }  // namespace apiary::app
