@@ -36,6 +36,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--auto-only", action="store_true", help="skip the --construct off rows")
     a = ap.parse_args()
     apiary = os.path.join(a.build, "bin", "apiary")
     rows = []
@@ -43,7 +44,7 @@ def main():
         for f in sorted(glob.glob(os.path.join(ROOT, "tests", "formations", "*.yaml"))):
             name = os.path.splitext(os.path.basename(f))[0]
             n = sum(1 for line in open(f) if line.strip().startswith("- {id:"))
-            modes = ["auto"] + (["off"] if n <= 10 else [])
+            modes = ["auto"] + (["off"] if n <= 10 and not a.auto_only else [])
             for mode in modes:
                 rs = [run(apiary, f, s, mode, os.path.join(tmp, "p.json"))
                       for s in range(1, a.seeds + 1)]

@@ -95,12 +95,13 @@ std::vector<FinishedPlan> FinishAll(
 }
 
 // `count` constructed starts (apiary/construct.hpp), one after the other, each on all the
-// threads, refined and certified.
+// threads, refined and certified; with `until_passed`, only until one passes (each start's
+// seed is its own, so the result does not depend on the machine, only on the deadline).
 void ConstructStarts(const FormationProblem& problem, std::uint64_t seed, int count, bool refine,
                      int threads,
                      std::optional<std::chrono::steady_clock::time_point> refine_stop_at,
-                     const StageFn& stage, bool fallback, std::vector<RunResult>& built,
-                     std::vector<FinishedPlan>& built_done) {
+                     const StageFn& stage, bool fallback, bool until_passed,
+                     std::vector<RunResult>& built, std::vector<FinishedPlan>& built_done) {
   if (stage) stage({StageEvent::Stage::kConstruct, 0, count, fallback});
   for (int k = 0; k < count; ++k) {
     ConstructSettings cs;
@@ -128,6 +129,8 @@ void ConstructStarts(const FormationProblem& problem, std::uint64_t seed, int co
       }
     }
     if (stage) stage({StageEvent::Stage::kConstruct, k + 1, count, fallback});
+    if (until_passed && built_done.back().certificate.passed()) break;
+    if (refine_stop_at && std::chrono::steady_clock::now() >= *refine_stop_at) break;
   }
 }
 
@@ -154,7 +157,7 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
   std::vector<FinishedPlan> built_done;
   if (construct == ConstructMode::kOnly || construct == ConstructMode::kJoin) {
     ConstructStarts(problem, seed, construct == ConstructMode::kOnly ? starts : 1, refine, threads,
-                    refine_stop_at, stage, false, built, built_done);
+                    refine_stop_at, stage, false, false, built, built_done);
   }
   const bool search = construct != ConstructMode::kOnly || !AnyPassed(built_done);
   if (construct == ConstructMode::kOnly && search) r.fell_back = true;
@@ -186,12 +189,14 @@ PipelineResult PlanWithStarts(const FormationProblem& problem, const std::string
     done = FinishAll(problem, runs, refine, threads, refine_stop_at, stage, r.fell_back);
   }
   const int searched = static_cast<int>(runs.size());
-  // kFallback: a constructed start only when no searched start passed (and time is left).
+  // kFallback: constructed starts only when no searched start passed (and time is left),
+  // up to `starts` of them (each with its own seed), until one passes. Measured on
+  // tests/formations (docs/results.md): one constructed start failed where its next passed.
   const bool out_of_time = refine_stop_at && std::chrono::steady_clock::now() >= *refine_stop_at;
   if (construct == ConstructMode::kFallback && !AnyPassed(done) && !out_of_time) {
     r.fell_back = true;
-    ConstructStarts(problem, seed, 1, refine, threads, refine_stop_at, stage, true, built,
-                    built_done);
+    ConstructStarts(problem, seed, starts, refine, threads, refine_stop_at, stage, true, true,
+                    built, built_done);
   }
   for (std::size_t k = 0; k < built.size(); ++k) {
     runs.push_back(built[k]);

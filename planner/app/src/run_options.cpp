@@ -35,7 +35,8 @@ void FitGaHorizon(OptimizerSettings& s, const Budget& budget) {
   s.hpsoga.ga.expected_cycles = static_cast<int>(std::max(1LL, std::min(cycles, 100000000LL)));
 }
 
-void RunOptions::Register(CLI::App& cmd) {
+void RunOptions::Register(CLI::App& cmd, RunOptionScope scope) {
+  const bool formation = scope == RunOptionScope::kFormation;
   std::string names;
   for (const auto& n : OptimizerNames()) names += (names.empty() ? "" : ", ") + n;
   cmd.add_option("--optimizer", optimizer,
@@ -44,36 +45,48 @@ void RunOptions::Register(CLI::App& cmd) {
                  "Optimiser preset YAML (default: config/optimizers/apiary.yaml, built in)")
       ->check(CLI::ExistingFile);
   cmd.add_option("--seed", seed, "Random seed")->capture_default_str();
-  auto* c = cmd.add_option("--cycles", cycles, "Budget in cycles (default: the preset's, 600)")
+  // ResolveBudget: --cycles, else --evals, else the preset's evaluations, else its cycles,
+  // else 600 cycles. The built-in preset (DefaultPreset) gives 100,000 evaluations.
+  const std::string split = formation ? ", split over the --starts" : "";
+  auto* c = cmd.add_option("--cycles", cycles,
+                           "Budget in the optimiser's cycles" + split +
+                               " (default: the preset's budget; built in: 100,000 evaluations, "
+                               "see --evals; a preset with none: 600 cycles)")
                 ->check(CLI::Range(0LL, 100000000LL));
-  auto* e = cmd.add_option("--evals", evaluations, "Budget in evaluations")
+  auto* e = cmd.add_option("--evals", evaluations,
+                           "Budget in evaluations" + split +
+                               " (default: the preset's budget; built in: 100000)")
                 ->check(CLI::Range(1LL, 100000000000LL));
   c->excludes(e);
-  cmd.add_option("--starts", starts,
-                 "Global searches, each with an equal share of the budget and its own seed, each "
-                 "refined; the plan is the best certified one (1: one search, the whole budget). "
-                 "With --construct only: constructed starts (default 1)")
-      ->check(CLI::Range(1, 64))
-      ->each([this](const std::string&) { starts_given = true; })
-      ->capture_default_str();
-  cmd.add_option("--construct", construct,
-                 "The constructive start (docs/optimizers.md): only (the plan is built and "
-                 "refined without a global search; the search runs only if no constructed "
-                 "start passes its certificate), join (one constructed start beside the "
-                 "searches), off (the searches only: the paper's pipeline), auto (only above " +
-                     std::to_string(kConstructAbove) +
-                     " UAVs; up to that the searches, then one constructed start if no "
-                     "searched start passes)")
-      ->check(CLI::IsMember({"auto", "off", "join", "only"}))
-      ->capture_default_str();
+  if (formation) {
+    cmd.add_option("--starts", starts,
+                   "Global searches, each with an equal share of the budget and its own seed, "
+                   "each refined; the plan is the best certified one (1: one search, the whole "
+                   "budget). With --construct only: constructed starts (default 1)")
+        ->check(CLI::Range(1, 64))
+        ->each([this](const std::string&) { starts_given = true; })
+        ->capture_default_str();
+    cmd.add_option("--construct", construct,
+                   "The constructive start (docs/optimizers.md): only (the plan is built and "
+                   "refined without a global search; the search runs only if no constructed "
+                   "start passes its certificate), join (one constructed start beside the "
+                   "searches), off (the searches only: the paper's pipeline), auto (only above " +
+                       std::to_string(kConstructAbove) +
+                       " UAVs; up to that the searches, then one constructed start if no "
+                       "searched start passes)")
+        ->check(CLI::IsMember({"auto", "off", "join", "only"}))
+        ->capture_default_str();
+  }
   cmd.add_option("--threads", threads, "Evaluation threads (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
-  cmd.add_option("--kernel", kernel,
-                 "Evaluation kernel: auto (fastest on this CPU), scalar (the reference), sse2, "
-                 "avx2, avx512")
-      ->check(CLI::IsMember(KernelChoices()))
-      ->capture_default_str();
+  if (formation) {
+    cmd.add_option("--kernel", kernel,
+                   "Evaluation kernel: auto (fastest on this CPU), scalar (the reference), sse2, "
+                   "avx2, avx512")
+        ->check(CLI::IsMember(KernelChoices()))
+        ->capture_default_str();
+  }
   cmd.add_option("--progress", progress, "Progress bar: auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();

@@ -40,7 +40,8 @@ FinishedPlan FinishPlan(const FormationProblem& problem, const RunResult& run, b
 //   kJoin: the searches and one constructed start (apiary/construct.hpp) beside them;
 //   kOnly: `starts` constructed starts, no search; the searches run (as kOff) only if no
 //          constructed start passes its certificate;
-//   kFallback: the searches; one constructed start only if no searched start passes.
+//   kFallback: the searches; if no searched start passes, up to `starts` constructed starts
+//              (each its own seed), one after the other until one passes.
 enum class ConstructMode { kOff, kJoin, kOnly, kFallback };
 // --construct auto: kOnly above this many UAVs (measured: the global search's 100,000
 // evaluations never came near a feasible plan for 20 UAVs, docs/results.md), kFallback up
