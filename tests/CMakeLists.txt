@@ -43,6 +43,10 @@ add_test(NAME cli_roundtrip
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_roundtrip.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_roundtrip PROPERTIES TIMEOUT 120)
 
+add_test(NAME scenario_schema
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_schema.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scenario_schema PROPERTIES TIMEOUT 120)
+
 add_test(NAME plan_export
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_export.sh $<TARGET_FILE:apiary> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plan_export PROPERTIES TIMEOUT 120)
