@@ -106,6 +106,16 @@ add_test(NAME interop_cyclone_secure
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/cyclone_test.sh ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR} 80 "${APIARY_CYCLONE_STATION}" secure)
 set_tests_properties(interop_cyclone_secure PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+# Every binary's --help (and every apiary and apiary-station subcommand's): a description for
+# every option, no source or build path, no {false} flags or 1.7e+09 defaults; a bad option is
+# one line and exit 2. After interop/cyclone: APIARY_CYCLONE_STATION may be empty (skipped).
+add_test(NAME help_texts
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/help_texts.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 $<TARGET_FILE:apiary> $<TARGET_FILE:apiary-planner> $<TARGET_FILE:apiary-agent>
+                 $<TARGET_FILE:apiary-worker> $<TARGET_FILE:apiary-demo>
+                 $<TARGET_FILE:apiary-station> $<TARGET_FILE:apiary-farm-bench>
+                 $<TARGET_FILE:apiary-inject> "${APIARY_CYCLONE_STATION}")
+set_tests_properties(help_texts PROPERTIES TIMEOUT 60)
 # The ground station's recording and live view against a demo swarm (loopback, own domain).
 # station_serve drives a headless Chromium (Debian's chromium) inside a fresh network
 # namespace when it can make one.

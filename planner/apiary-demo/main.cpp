@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   DemoOptions o;
   o.scenario_file = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml";
   RegisterDemoOptions(app, o);
+  // The help names the shipped file, not the source tree's absolute path that is read.
+  app.get_option("--scenario")->default_str("config/scenarios/paper_v5.yaml (shipped)");
   if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-demo")) return *code;
   try {
     InstallStopHandlers();

@@ -118,8 +118,12 @@ int main(int argc, char** argv) {
   std::string scenario = APIARY_CONFIG_DIR "/scenarios/paper_v5.yaml", json, kernel = "auto";
   int domain = 43, batches = 30, batch = 900, chunk = 500, inflight = 4, narrow = 16,
       round_trips = 500, chunks_per_worker = 2;
-  app.add_option("--scenario", scenario)->check(CLI::ExistingFile)->capture_default_str();
-  app.add_option("--domain", domain)->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_option("--scenario", scenario, "Scenario YAML of the timed problem")
+      ->check(CLI::ExistingFile)
+      ->default_str("config/scenarios/paper_v5.yaml (shipped)");
+  app.add_option("--domain", domain, "DDS domain id of the benchmark's workers and farm")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
   app.add_option("--batches", batches, "Timed batches per configuration")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

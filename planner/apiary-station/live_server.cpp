@@ -1,5 +1,6 @@
 #include "live_server.hpp"
 
+#include <algorithm>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/strand.hpp>
@@ -36,6 +37,7 @@ class Thinned {
  public:
   explicit Thinned(std::size_t cap) : cap_(cap) {}
   void Push(Json j) {
+    ++pushed_;
     v_.push_back(std::move(j));
     if (v_.size() <= cap_) return;
     std::vector<Json> kept;
@@ -47,10 +49,34 @@ class Thinned {
   void AppendTo(Json& a) const {
     for (const Json& j : v_) a.push_back(j);
   }
+  long dropped() const { return pushed_ - static_cast<long>(v_.size()); }
 
  private:
   std::size_t cap_;
   std::vector<Json> v_;
+  long pushed_ = 0;
+};
+
+// The newest `cap` entries, the older ones dropped and counted: a list of events.
+class Recent {
+ public:
+  explicit Recent(std::size_t cap) : cap_(cap) {}
+  void Push(Json j) {
+    v_.push_back(std::move(j));
+    if (v_.size() > cap_) {
+      v_.pop_front();
+      ++dropped_;
+    }
+  }
+  void AppendTo(Json& a) const {
+    for (const Json& j : v_) a.push_back(j);
+  }
+  long dropped() const { return dropped_; }
+
+ private:
+  std::size_t cap_;
+  std::deque<Json> v_;
+  long dropped_ = 0;
 };
 
 class WsSession;
@@ -61,6 +87,9 @@ class Hub {
   explicit Hub(std::size_t queue_bytes) : queue_bytes_(queue_bytes) {}
   std::size_t queue_bytes() const { return queue_bytes_; }
   void SetHeader(Json h) { header_ = std::move(h); }
+  // What the station says about itself (a silence: SilenceWatch), sent to every client now
+  // and to each new one in its snapshot.
+  void SetStation(Json station);
   void Join(const std::shared_ptr<WsSession>& s);
   void Leave(WsSession* s);
   // Keeps what a late joiner needs and sends the batch to every client.
@@ -71,10 +100,15 @@ class Hub {
  private:
   Message Snapshot() const;
   std::size_t queue_bytes_;
-  Json header_;
+  Json header_, station_;
   std::map<std::pair<std::string, int>, Json> latest_;  // (type, key) -> its newest record
   std::map<int, Thinned> states_;
-  Thinned statuses_{1000}, reports_{5000}, tracks_{500}, notes_{100};
+  // The planner's statuses: those while it optimises (the convergence) thinned, every other
+  // one (its phases and messages) the newest 2,000, and each job's last optimising status
+  // (its evaluations; the 64 newest jobs).
+  Thinned optimising_{1000}, tracks_{500};
+  Recent phases_{2000}, reports_{5000}, notes_{1000};
+  std::deque<Json> last_optimising_;
   std::map<WsSession*, std::shared_ptr<WsSession>> sessions_;
 };
 
@@ -201,7 +235,19 @@ void Hub::Publish(std::vector<Json> records, const Message& batch) {
         const int id = s.value("uav_id", 0);
         states_.try_emplace(id, 1000).first->second.Push(std::move(r));
       } else if (type == "PlannerStatus_") {
-        statuses_.Push(std::move(r));
+        if (s.value("phase", 0) == 2) {  // optimising
+          const auto job = s.value("job_id", 0u);
+          if (!last_optimising_.empty() &&
+              last_optimising_.back()["sample"].value("job_id", 0u) == job) {
+            last_optimising_.back() = r;
+          } else {
+            last_optimising_.push_back(r);
+            if (last_optimising_.size() > 64) last_optimising_.pop_front();
+          }
+          optimising_.Push(std::move(r));
+        } else {
+          phases_.Push(std::move(r));
+        }
       } else if (type == "AgentReport_") {
         reports_.Push(std::move(r));
       } else if (type == "ControlPlan_") {
@@ -215,17 +261,52 @@ void Hub::Publish(std::vector<Json> records, const Message& batch) {
   for (auto& [p, s] : all) s->Send(batch);
 }
 
+void Hub::SetStation(Json station) {
+  station_ = std::move(station);
+  Json m;
+  m["kind"] = "station";
+  m["station"] = station_;
+  const auto text =
+      std::make_shared<const std::string>(m.dump(-1, ' ', false, Json::error_handler_t::replace));
+  auto all = sessions_;
+  for (auto& [p, s] : all) s->Send(text);
+}
+
 Message Hub::Snapshot() const {
   Json records = Json::array();
   for (const auto& [key, r] : latest_) records.push_back(r);
-  statuses_.AppendTo(records);
+  // The statuses in the order they came (each job's last optimising one may also be in the
+  // thinned list: once).
+  Json statuses = Json::array();
+  optimising_.AppendTo(statuses);
+  phases_.AppendTo(statuses);
+  for (const Json& r : last_optimising_) statuses.push_back(r);
+  std::stable_sort(statuses.begin(), statuses.end(), [](const Json& a, const Json& b) {
+    return a.value("t_recv_ns", std::int64_t{0}) < b.value("t_recv_ns", std::int64_t{0});
+  });
+  for (std::size_t i = 0; i < statuses.size(); ++i) {
+    if (i > 0 && statuses[i] == statuses[i - 1]) continue;
+    records.push_back(std::move(statuses[i]));
+  }
   tracks_.AppendTo(records);
   reports_.AppendTo(records);
   notes_.AppendTo(records);
-  for (const auto& [id, v] : states_) v.AppendTo(records);
+  long states_dropped = 0;
+  for (const auto& [id, v] : states_) {
+    v.AppendTo(records);
+    states_dropped += v.dropped();
+  }
   Json m;
   m["kind"] = "snapshot";
   m["header"] = header_;
+  m["station"] = station_;
+  // What the snapshot leaves out of what the station has seen (records, by kind).
+  m["omitted"] = {{"optimising_statuses", optimising_.dropped()},
+                  {"other_statuses", phases_.dropped()},
+                  {"reports", reports_.dropped()},
+                  {"notes", notes_.dropped()},
+                  {"states", states_dropped},
+                  {"planned_tracks", tracks_.dropped()}};
   m["records"] = std::move(records);
   return std::make_shared<const std::string>(
       m.dump(-1, ' ', false, Json::error_handler_t::replace));
@@ -367,14 +448,24 @@ std::vector<Json> ThinStates(std::vector<Json> batch) {
 
 }  // namespace
 
+Json StationJson(const SilenceWatch& silence, double elapsed_s) {
+  Json j;
+  j["silent"] = silence.silent();
+  j["since_s"] = silence.silent() ? Json(elapsed_s) : Json(nullptr);
+  j["hint"] = silence.hint();
+  return j;
+}
+
 int Serve(TapOptions tap_options, const ServeOptions& o, const std::atomic<bool>& stop) {
   beast::error_code ec;
   const auto address = asio::ip::make_address(o.bind, ec);
   if (ec) throw std::invalid_argument("--bind = '" + o.bind + "': not an IP address");
+  SilenceWatch silence(tap_options.connection, DomainTap::Reads(tap_options));
   DomainTap tap(std::move(tap_options));
   asio::io_context ioc{1};
   Hub hub(o.client_queue_bytes);
   hub.SetHeader(tap.Header());
+  hub.SetStation(StationJson(silence, 0));
   std::shared_ptr<Listener> listener;
   try {
     listener = std::make_shared<Listener>(
@@ -399,11 +490,19 @@ int Serve(TapOptions tap_options, const ServeOptions& o, const std::atomic<bool>
               listener->port(), tap.topics().size());
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
-  while (!stop && (o.seconds <= 0 || std::chrono::steady_clock::now() - t0 <
-                                         std::chrono::duration<double>(o.seconds))) {
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  while (!stop && (o.seconds <= 0 || elapsed() < o.seconds)) {
     std::this_thread::sleep_for(100ms);
     std::vector<Json> batch;
     tap.Drain([&](const Json& r) { batch.push_back(r); });
+    if (auto said = silence.Update(elapsed(), tap.samples(), [&] { return tap.Sight(); })) {
+      SilenceWatch::Log(said);
+      asio::post(ioc, [&hub, station = StationJson(silence, elapsed())]() mutable {
+        hub.SetStation(std::move(station));
+      });
+    }
     if (batch.empty()) continue;
     batch = ThinStates(std::move(batch));
     Json m;

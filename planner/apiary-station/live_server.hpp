@@ -9,6 +9,8 @@
 // One I/O thread serves every client; a client is dropped, never waited for: a request that
 // is not HTTP or is not complete within 10 s, a WebSocket silent for 20 s to the server's
 // pings (half-open), or one whose unsent queue grows past --client-queue-kb (a slow reader).
+// While nothing comes from the domain the station explains why on stderr and on the page
+// (SilenceWatch, a "station" message).
 #pragma once
 
 #include <atomic>
@@ -29,6 +31,11 @@ struct ServeOptions {
 
 // The page, as compiled in.
 const std::string& LivePage();
+
+// What the WebSocket's "station" message and the snapshot's "station" say about the
+// station itself: {"silent": true while a silence hint is out, "since_s": the seconds without
+// a sample when it was said (null when not silent), "hint": its text ("" when not silent)}.
+Json StationJson(const SilenceWatch& silence, double elapsed_s);
 
 // Serves until `stop` or `seconds`; 0, or throws (the address cannot be bound, ...).
 int Serve(TapOptions tap, const ServeOptions& o, const std::atomic<bool>& stop);

@@ -7,6 +7,7 @@
 #include "apiary/config.hpp"
 #include "apiary/dds/cli.hpp"
 #include "apiary/process/log_sink.hpp"
+#include "apiary/process/parse_command_line.hpp"
 #include "apiary/process/signals.hpp"
 #include "live_server.hpp"
 #include "recorder.hpp"
@@ -25,7 +26,7 @@ void AddTapOptions(CLI::App* cmd, TapFlags& f) {
   cmd->add_option("--scenario", f.scenario,
                   "Scenario YAML: its UAV ids, targets and limits, and the airframe the planned "
                   "tracks are flown with ('none': no scenario)")
-      ->capture_default_str();
+      ->default_str("config/scenarios/paper_v5.yaml (shipped)");
   cmd->add_option("--uavs", f.uavs,
                   "UAV ids whose state, plan and report topics to read (default: the "
                   "scenario's; more are added when a planner status names them)")
@@ -56,11 +57,18 @@ int main(int argc, char** argv) {
       "apiary-station - watch, record or serve a live view of the swarm, or send a formation "
       "request"};
   app.require_subcommand(1);
+  // The options of every subcommand may also come after it (apiary-station watch --domain 42).
+  app.fallthrough();
   StationOptions o;
   app.add_option("--domain", o.domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
   apiary::dds::AddConnectionOptions(app, o.network, o.qos, o.security);
+  app.add_option("--silence-s", o.silence_s,
+                 "Explain on stderr (and on the live page) what may be wrong when nothing has "
+                 "come for this long (s), again at 4x, 16x ... that time (0: never)")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
 
   auto* watch = app.add_subcommand("watch", "Print planner status and agent reports");
   std::vector<int> uavs{1, 2, 3, 4, 5};
@@ -121,10 +129,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e7))
       ->capture_default_str();
   AddTapOptions(serve, serve_tap);
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-station"))
+    return *code;
   try {
     InstallStopHandlers();
-    if (*record || *serve) LogToStderr("apiary-station");
+    LogToStderr("apiary-station");
     if (*record)
       return Record(MakeTap(o, record_tap), record_file, record_seconds, StopRequested());
     if (*serve) {

@@ -50,6 +50,7 @@ class LineFile {
 
 int Record(TapOptions o, const std::string& file, double seconds, const std::atomic<bool>& stop) {
   LineFile out(file);
+  SilenceWatch silence(o.connection, DomainTap::Reads(o));
   DomainTap tap(std::move(o));
   out.Write(tap.Header());
   out.Flush();
@@ -57,9 +58,12 @@ int Record(TapOptions o, const std::string& file, double seconds, const std::ato
                file.c_str());
   const auto sink = [&](const Json& r) { out.Write(r); };
   const auto t0 = std::chrono::steady_clock::now();
-  while (!stop && (seconds <= 0 || std::chrono::steady_clock::now() - t0 <
-                                       std::chrono::duration<double>(seconds))) {
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  while (!stop && (seconds <= 0 || elapsed() < seconds)) {
     if (tap.Drain(sink) > 0) out.Flush();
+    SilenceWatch::Log(silence.Update(elapsed(), tap.samples(), [&] { return tap.Sight(); }));
     std::this_thread::sleep_for(50ms);
   }
   tap.Drain(sink);

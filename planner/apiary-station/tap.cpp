@@ -108,7 +108,7 @@ template <class PubSubType, class T>
 void DomainTap::Subscribe(const std::string& topic, const char* profile) {
   auto l = std::make_unique<JsonListener<T>>(this, topic, o_.scenario ? &*o_.scenario : nullptr);
   try {
-    node_->Reader<PubSubType>(topic, profile, l.get());
+    readers_.push_back(node_->Reader<PubSubType>(topic, profile, l.get()));
   } catch (const DdsError& e) {
     // With DDS Security on, a station may not read every topic (docs/security.md).
     Note("cannot read " + topic + ": " + e.what(), nullptr);
@@ -141,6 +141,14 @@ void DomainTap::Push(Json record) {
     ++dropped_;
   }
   queue_.push_back(std::move(record));
+}
+
+DomainSight DomainTap::Sight() const { return SightOf(*node_, readers_); }
+
+std::string DomainTap::Reads(const TapOptions& o) {
+  return "the Apiary topics: the planner's status, the requests, the workers' announcements, "
+         "the problem, and the states, plans and reports of UAVs " +
+         IdList(o.uavs) + " and of any UAV a status names";
 }
 
 long DomainTap::dropped() const {

@@ -71,6 +71,10 @@ class DomainTap {
   long dropped() const;
   const std::vector<std::string>& topics() const { return topics_; }
   const std::set<int>& uavs() const { return uav_set_; }
+  // What the tap's participant has found on the domain, and what it reads in words (for
+  // SilenceWatch).
+  DomainSight Sight() const;
+  static std::string Reads(const TapOptions& o);
 
   // For the listeners (DDS threads).
   void Push(Json record);
@@ -88,6 +92,7 @@ class DomainTap {
   std::vector<std::unique_ptr<eprosima::fastdds::dds::DataReaderListener>> listeners_;
   std::unique_ptr<dds::Node> node_;
   std::vector<std::string> topics_;
+  std::vector<eprosima::fastdds::dds::DataReader*> readers_;
   std::set<int> uav_set_;
   std::set<std::string> workers_;
   bool uav_cap_noted_ = false;

@@ -131,7 +131,7 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_option("--scenario", args->scenarios,
                   "Scenario files to time (the first is used for the runs)")
       ->check(CLI::ExistingFile)
-      ->capture_default_str();
+      ->default_str("config/scenarios/{paper_v5,triangle7,grid20}.yaml (shipped)");
   cmd->add_option("--kernel", args->kernel, "Batch kernel to compare with the scalar reference")
       ->check(CLI::IsMember({"auto", "sse2", "avx2", "avx512"}))
       ->capture_default_str();

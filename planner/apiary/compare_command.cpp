@@ -156,7 +156,7 @@ void AddCompareCommand(CLI::App& app) {
       "compare", "Every optimiser on several scenarios and seeds at one evaluation budget");
   cmd->add_option("--scenario", args->scenarios, "Scenario files")
       ->check(CLI::ExistingFile)
-      ->capture_default_str();
+      ->default_str("config/scenarios/{paper_v5,line5,triangle7}.yaml (shipped)");
   cmd->add_option("--optimizers", args->optimizers, "Optimisers to compare")
       ->delimiter(',')
       ->capture_default_str();

@@ -79,7 +79,7 @@ void AddFunctionsCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--output,-o", args->output, "Write the results as JSON to this file");
-  args->run.Register(*cmd);
+  args->run.Register(*cmd, app::RunOptionScope::kFunction);
   cmd->callback([args] { RunFunctions(*args); });
 }
 

@@ -182,13 +182,15 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
   cmd->add_option("--preset", args->preset, "Optimiser parameters (every algorithm's)")
       ->check(CLI::ExistingFile)
-      ->capture_default_str();
+      ->default_str("config/optimizers/paper.yaml (shipped)");
   cmd->add_flag("--quick", args->quick,
                 "CI scale: table2 at a tenth of its cycles (100 runs), the others 3 runs of 20 "
                 "cycles; --runs can only lower these");
-  cmd->add_flag("!--no-plot", args->plot, "Write the numbers only, skip the PNG figures");
+  cmd->add_flag_callback(
+      "--no-plot", [args] { args->plot = false; }, "Write the numbers only, skip the PNG figures");
   cmd->add_option("--jobs", args->jobs, "Runs in parallel (0: one per core)")
-      ->check(CLI::Range(0, 1024));
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   cmd->add_option("--progress", args->progress, "auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();

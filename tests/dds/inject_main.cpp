@@ -269,15 +269,25 @@ int main(int argc, char** argv) {
   app.add_option("--attack", o.attack, "malformed or rogue")
       ->check(CLI::IsMember({"malformed", "rogue"}))
       ->capture_default_str();
-  app.add_option("--domain", o.domain)->check(CLI::Range(0, 232));
-  app.add_option("--uav", o.uav, "UAV whose state (malformed) or plan (rogue) is attacked");
-  app.add_option("--state-uav", o.state_uav, "rogue: UAV whose holding state is forged");
-  app.add_option("--worker", o.worker, "Worker whose batches are attacked");
+  app.add_option("--domain", o.domain, "DDS domain id of the swarm attacked")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--uav", o.uav, "UAV whose state (malformed) or plan (rogue) is attacked")
+      ->capture_default_str();
+  app.add_option("--state-uav", o.state_uav, "rogue: UAV whose holding state is forged")
+      ->capture_default_str();
+  app.add_option("--worker", o.worker, "Worker whose batches are attacked")->capture_default_str();
   app.add_option("--scenario", o.scenario, "rogue: the swarm's scenario (for a plausible plan)");
   app.add_option("--security", o.security, "An identity directory (stolen credentials)");
   app.add_option("--name", o.name, "rogue: participant name")->capture_default_str();
-  app.add_option("--seconds", o.seconds)->check(CLI::Range(0.1, 600.0));
-  app.add_option("--rate-hz", o.rate_hz)->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--seconds", o.seconds, "How long to attack (wall s)")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+  app.add_option("--rate-hz", o.rate_hz,
+                 "Attack rounds per wall second (at most; each writes one forged sample per "
+                 "attacked topic)")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
   if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-inject")) return *code;
   try {
     if (o.attack == "rogue") {

@@ -42,9 +42,85 @@ wait_for() {  # wait_for FILE PATTERN SECONDS
   for _ in $(seq 1 $(( $3 * 20 ))); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
   fail "no '$2' in $1 within $3 s"
 }
+# Chromium off the network: no background services, and every host name but 127.0.0.1
+# unresolvable.
+chrome=(chromium --headless --no-sandbox --disable-gpu --user-data-dir="$tmp/chrome"
+        --no-first-run --no-default-browser-check --disable-background-networking
+        --disable-component-update --disable-sync --disable-default-apps --disable-extensions
+        --disable-client-side-phishing-detection --disable-domain-reliability --no-pings
+        --disable-breakpad --metrics-recording-only
+        --disable-features=Translate,MediaRouter,OptimizationHints,AutofillServerCommunication
+        "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1" --virtual-time-budget=8000)
+dom() {  # dom URL: the page's DOM once its scripts ran, into $tmp/dom.html
+  HOME=$tmp timeout 90 "${chrome[@]}" --dump-dom "$1" > "$tmp/dom.html" 2> "$tmp/chrome.log" \
+    || fail "chromium --dump-dom exited with $?"
+}
+text() { grep -o "id=\"$1\">[^<]*" "$tmp/dom.html" | sed 's/.*>//'; }
+
+# The page's words against scripted streams (tests/station/page_stream.py: no DDS): after a
+# job completes, the search's evaluations and the certified plan's figures, labelled; every
+# event; the pair distances; a plan that failed its certificate NOT CERTIFIED, never
+# "certified", "passed" or "feasible"; while the starts are refined (statuses with no J), the
+# search's last figures. Up to 3 tries each (the dump can come before the
+# stream's bytes).
+page_cases() {
+  for c in passed failed refining; do
+    "$py" "$src/tests/station/page_stream.py" "$src/planner/apiary-station/web/live.html" "$c" \
+      > "$tmp/page-$c.out" 2>&1 &
+    local server=$!; pids+=($server)
+    wait_for "$tmp/page-$c.out" "serving" 10
+    local url; url=$(grep -o "http://127.0.0.1:[0-9]*/" "$tmp/page-$c.out")
+    for try in 1 2 3; do
+      dom "$url"
+      "$py" "$src/tests/station/page_stream.py" check "$c" "$tmp/dom.html" > "$tmp/page-check.log" 2>&1 && break
+      [ "$try" = 3 ] && fail "the page against the '$c' stream: $(cat "$tmp/page-check.log")"
+    done
+    cat "$tmp/page-check.log"
+    kill "$server" 2> /dev/null || true
+  done
+}
 
 case $case in
   record)
+    # Silence explained, on this test's domain while nothing runs there yet (issue 22): a
+    # station that hears nothing says what may be wrong after --silence-s, and again at 4x.
+    timeout 60 "$bin/apiary-station" --domain "$domain" --silence-s 1 watch --seconds 6 \
+      > "$tmp/silent-watch.out" 2> "$tmp/silent-watch.log" || fail "watch exited with $?"
+    grep -q "warning: nothing received on domain $domain after 1 s" "$tmp/silent-watch.log" \
+      || fail "no silence hint from watch: $(cat "$tmp/silent-watch.log")"
+    grep -q "no other DDS participant was found" "$tmp/silent-watch.log" || fail "the hint: nobody found"
+    grep -q "  - no swarm is running" "$tmp/silent-watch.log" || fail "the hint: no swarm"
+    grep -q "use --network default" "$tmp/silent-watch.log" || fail "the hint: the network"
+    grep -q "still nothing received on domain $domain after 4 s" "$tmp/silent-watch.log" \
+      || fail "no second hint at 4 x --silence-s: $(cat "$tmp/silent-watch.log")"
+    [ "$(grep -c "nothing received" "$tmp/silent-watch.log")" -le 3 ] || fail "the hint spams"
+    echo "watch on an empty domain: $(grep -c "nothing received" "$tmp/silent-watch.log") hints in 6 s"
+    sed -n '/nothing received/,/silence-s 0/p' "$tmp/silent-watch.log" | head -n 8
+    # A secured participant (a worker of a deployment) and a recorder without credentials:
+    # the hint names the participant and DDS Security; with the station's identity the same
+    # recorder reads the worker's announcements.
+    "$src/scripts/apiary-security.sh" create "$tmp/dep" --uavs 1 --workers worker1 \
+      > "$tmp/security.log" 2>&1 || fail "apiary-security.sh: $(cat "$tmp/security.log")"
+    timeout 60 "$bin/apiary-worker" --name worker1 --domain "$domain" --threads 1 \
+      --security "$tmp/dep/worker-worker1" > "$tmp/sec-worker.log" 2>&1 &
+    worker=$!; pids+=($worker)
+    wait_for "$tmp/sec-worker.log" "ready on domain" 20
+    timeout 60 "$bin/apiary-station" --domain "$domain" --silence-s 1 record "$tmp/silent.jsonl" \
+      --seconds 6 > "$tmp/silent-record.log" 2>&1 || fail "record exited with $?"
+    grep -q "other DDS participant was found there (worker1), but none of their writers matches" \
+      "$tmp/silent-record.log" || fail "the hint does not name the secured worker: $(cat "$tmp/silent-record.log")"
+    grep -q "  - DDS Security: the swarm is secured .* --security DEPLOY/station" "$tmp/silent-record.log" \
+      || fail "the hint does not name DDS Security and --security"
+    echo "record without credentials beside a secured worker:"
+    grep -m1 -A1 "(worker1), but none" "$tmp/silent-record.log"
+    timeout 60 "$bin/apiary-station" --domain "$domain" --silence-s 1 --security "$tmp/dep/station" \
+      record "$tmp/secured.jsonl" --seconds 8 > "$tmp/secured-record.log" 2>&1 || fail "record exited with $?"
+    grep -q '"type":"WorkerAnnounce_"' "$tmp/secured.jsonl" || fail "with credentials: no announcement"
+    if grep -q "nothing received" "$tmp/secured-record.log"; then  # a slow handshake: then it ended
+      grep -q "receiving samples now" "$tmp/secured-record.log" || fail "the silence did not end"
+    fi
+    echo "record with the station's identity: $(grep -c WorkerAnnounce_ "$tmp/secured.jsonl") announcements"
+    kill "$worker"; wait "$worker" 2> /dev/null || true
     "$bin/apiary-station" --domain "$domain" record "$tmp/rec.jsonl" > "$tmp/station.log" 2>&1 &
     station=$!; pids+=($station)
     wait_for "$tmp/station.log" "recording" 10
@@ -134,13 +210,23 @@ EOF
       echo "no network namespace (not root, or unshare refused): Chromium's flags keep it off the network"
     fi
     command -v chromium > /dev/null || fail "chromium is not installed (scripts/debian-packages.txt)"
-    "$bin/apiary-station" --domain "$domain" serve --port 0 --client-queue-kb 64 \
+    page_cases
+    "$bin/apiary-station" --domain "$domain" --silence-s 1 serve --port 0 --client-queue-kb 64 \
       > "$tmp/serve.out" 2> "$tmp/serve.log" &
     server=$!; pids+=($server)
     wait_for "$tmp/serve.out" "live view on" 10
     url=$(grep -o "http://127.0.0.1:[0-9]*/" "$tmp/serve.out")
     port=$(echo "$url" | grep -o "[0-9]*/$" | tr -d /)
     echo "serving $url"
+    # Nothing on the domain yet: the station explains it on stderr and on the page.
+    wait_for "$tmp/serve.log" "warning: nothing received on domain $domain after 1 s" 20
+    for try in 1 2 3; do
+      dom "$url"
+      silence=$(text silence)
+      echo "the page says (try $try): $silence"
+      case "$silence" in *"nothing received on domain $domain after"*) break ;; esac
+      [ "$try" = 3 ] && fail "the page does not show the silence"
+    done
     # The demo; the browser comes once the swarm flies (the planning is over by then).
     start_demo 15
     # Misbehaving clients meanwhile (tests/station/bad_clients.py).
@@ -155,26 +241,19 @@ EOF
     [ "$(grep -c "closed after" "$tmp/clients.log")" = 3 ] || fail "a misbehaving client was not cut off"
     grep -q "connect-close: ok" "$tmp/clients.log" || fail "connect-close"
     kill -0 "$server" 2> /dev/null || fail "the server died"
-    # Chromium off the network: no background services, and every host name but 127.0.0.1
-    # unresolvable.
-    chrome=(chromium --headless --no-sandbox --disable-gpu --user-data-dir="$tmp/chrome"
-            --no-first-run --no-default-browser-check --disable-background-networking
-            --disable-component-update --disable-sync --disable-default-apps --disable-extensions
-            --disable-client-side-phishing-detection --disable-domain-reliability --no-pings
-            --disable-breakpad --metrics-recording-only
-            --disable-features=Translate,MediaRouter,OptimizationHints,AutofillServerCommunication
-            "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1" --virtual-time-budget=8000)
+    grep -q "receiving samples now" "$tmp/serve.log" || fail "the station did not say the silence ended"
     # The DOM is dumped when the virtual-time budget is spent, which can come before the
     # snapshot's bytes have arrived in real time: up to 3 tries.
-    text() { grep -o "id=\"$1\">[^<]*" "$tmp/dom.html" | sed 's/.*>//'; }
     for try in 1 2 3; do
-      HOME=$tmp timeout 90 "${chrome[@]}" --dump-dom "$url" > "$tmp/dom.html" 2> "$tmp/chrome.log" \
-        || fail "chromium --dump-dom exited with $?"
+      dom "$url"
       uavs=$(text uav-count); phase=$(text phase); link=$(text connection)
-      echo "the page says (try $try): UAVs $uavs, phase $phase, link $link"
+      pmin=$(text pair-min); pmax=$(text pair-max); silence=$(text silence)
+      echo "the page says (try $try): UAVs $uavs, phase $phase, link $link, pair distance now $pmin to $pmax, silence '$silence'"
       [ "$uavs" = 5 ] && break
     done
     [ "$uavs" = 5 ] || fail "the page shows $uavs UAVs, not 5"
+    [ -z "$silence" ] || fail "the page still shows the silence: $silence"
+    case "$pmin $pmax" in *km*km) ;; *) fail "no pair distances on the page: '$pmin' '$pmax'" ;; esac
     case "$phase" in
       waiting-for-states | optimising | done | revised | complete) ;;
       *) fail "the page shows phase '$phase'" ;;

@@ -55,7 +55,7 @@ void RunOptions::Register(CLI::App& cmd, RunOptionScope scope) {
                 ->check(CLI::Range(0LL, 100000000LL));
   auto* e = cmd.add_option("--evals", evaluations,
                            "Budget in evaluations" + split +
-                               " (default: the preset's budget; built in: 100000)")
+                               " (default: the preset's budget; built in: 100,000)")
                 ->check(CLI::Range(1LL, 100000000000LL));
   c->excludes(e);
   if (formation) {

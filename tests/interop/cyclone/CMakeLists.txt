@@ -28,6 +28,9 @@ target_link_libraries(apiary-cyclone-station PRIVATE apiary_cyclone_msgs Cyclone
 # Apiary's warnings for the C++ only (the generated C types are compiled into this target).
 target_compile_options(apiary-cyclone-station PRIVATE
     $<$<COMPILE_LANGUAGE:CXX>:$<TARGET_PROPERTY:apiary_warnings,INTERFACE_COMPILE_OPTIONS>>)
+# The shared command-line parsing (header only: one-line errors, exit 2).
+target_include_directories(apiary-cyclone-station
+                           PRIVATE ${PROJECT_SOURCE_DIR}/common/process/include)
 target_compile_definitions(apiary-cyclone-station
                            PRIVATE APIARY_CYCLONE_SECURITY_LIB_DIR="${_apiary_cyclone_sec_dir}")
 set(APIARY_CYCLONE_STATION $<TARGET_FILE:apiary-cyclone-station> PARENT_SCOPE)

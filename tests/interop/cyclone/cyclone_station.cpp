@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "apiary/process/parse_command_line.hpp"
 #include "apiary_msgs.h"
 
 namespace {
@@ -676,7 +677,8 @@ int main(int argc, char** argv) {
   app.add_flag("--bad-request", o.bad_request,
                "Then send a malformed request and expect the planner to refuse it");
   app.add_option("--timeout-s", o.timeout_s, "Give up after this long")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary-cyclone-station"))
+    return *code;
   try {
     if (!o.target.empty() && o.target.size() != 3 * o.uavs.size()) {
       throw Error("--target has " + std::to_string(o.target.size()) +

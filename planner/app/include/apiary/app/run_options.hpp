@@ -13,6 +13,11 @@
 
 namespace apiary::app {
 
+// Which of RunOptions' options a command registers: all of them (a formation: apiary plan,
+// apiary-planner), or those that apply to a benchmark function (apiary functions: no
+// --starts, --construct or --kernel, which only a formation problem uses).
+enum class RunOptionScope { kFormation, kFunction };
+
 // Options shared by every subcommand that runs an optimiser.
 struct RunOptions {
   std::string optimizer;  // empty: the preset's
@@ -27,7 +32,7 @@ struct RunOptions {
   std::string construct = "auto";
   bool starts_given = false;  // --starts was on the command line
 
-  void Register(CLI::App& cmd);
+  void Register(CLI::App& cmd, RunOptionScope scope = RunOptionScope::kFormation);
   // The preset with command-line overrides applied; the budget; the optimiser's name.
   OptimizerPreset ResolvePreset() const;
   Budget ResolveBudget(const OptimizerPreset& p) const;
