@@ -740,8 +740,11 @@ class Planner::Impl {
     ++revision_;
     if (!Publish(*problem, rr.x, t_r, cert, std::max(0.02, 0.1 * o_.revision_deadline_s))) {
       --revision_;
-      return "missed its deadline by " + Fmt(UnixNow() - o_.clock.UnixAt(t_r)) + " s (took " +
-             Fmt(revision_wall_s_) + " s; raise --revision-deadline-s)";
+      const double late = UnixNow() - o_.clock.UnixAt(t_r);
+      return (late >= 0 ? "missed its start by " + Fmt(late) + " s"
+                        : "was ready only " + Fmt(-late) +
+                              " s before its start, less than the lead its publication needs") +
+             " (took " + Fmt(revision_wall_s_) + " s; raise --revision-deadline-s)";
     }
     last_certificate_ = cert;
     std::fprintf(stderr,
