@@ -7,6 +7,7 @@
 
 #include "apiary/app/exit_codes.hpp"
 #include "apiary/check.hpp"
+#include "apiary/process/parse_command_line.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
@@ -24,21 +25,8 @@ int main(int argc, char** argv) {
   apiary::cli::AddExportCommand(app);
   apiary::cli::AddPlotCommand(app);
   try {
-    // A bad command line: one line and exit 2, before any work.
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::string what = e.what();
-    for (char& c : what) {
-      if (c == '\n') c = ' ';
-    }
-    std::fprintf(stderr, "apiary: error: %s (see apiary --help)\n", what.c_str());
-    return apiary::app::kExitUsage;
+    // A bad command line: one line and exit 2 (the subcommands run inside the parse).
+    if (auto code = apiary::process::ParseCommandLine(app, argc, argv, "apiary")) return *code;
   } catch (const apiary::app::NotCertified& e) {
     std::fprintf(stderr, "apiary: NOT CERTIFIED: %s\n", e.what());
     return apiary::app::kExitNotCertified;
